@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+project(recoat VERSION 0.1.0 DESCRIPTION "Cohesive DEM simulator of powder recoating" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RECOAT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RECOAT_BUILD_BENCH "Build the benchmarks" ON)
+option(RECOAT_BUILD_EXAMPLES "Build the example programs" ON)
+option(RECOAT_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(RECOAT_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+include(cmake/RecoatWarnings.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+add_subdirectory(engine)
+if(RECOAT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(RECOAT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(RECOAT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

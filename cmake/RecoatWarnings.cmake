@@ -1,0 +1,15 @@
+# Project-wide compile flags, applied through the interface target recoat_flags so that
+# third-party code (Eigen, GoogleTest) is not held to our warning level.
+add_library(recoat_flags INTERFACE)
+target_compile_options(recoat_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# GCC 12 reports std::string concatenation as overlapping memcpy (GCC bug 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(recoat_flags INTERFACE -Wno-restrict)
+endif()
+if(RECOAT_NATIVE)
+  target_compile_options(recoat_flags INTERFACE -march=native)
+endif()
+if(RECOAT_SANITIZE)
+  target_compile_options(recoat_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(recoat_flags INTERFACE -fsanitize=address,undefined)
+endif()

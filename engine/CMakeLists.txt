@@ -1,0 +1,11 @@
+add_library(recoat_engine
+  src/simulation.cpp
+  src/forces.cpp
+  src/validation.cpp
+  src/powder.cpp
+  src/neighbors/neighbor_search.cpp
+)
+add_library(recoat::engine ALIAS recoat_engine)
+target_include_directories(recoat_engine PUBLIC include PRIVATE src)
+target_link_libraries(recoat_engine PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX recoat_flags)
+target_compile_definitions(recoat_engine PUBLIC RECOAT_VERSION="${PROJECT_VERSION}")

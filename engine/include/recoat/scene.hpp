@@ -1,0 +1,97 @@
+#pragma once
+// A Scene describes a DEM problem and computes nothing: particles, materials, walls, the
+// interaction classes and the domain. Simulation (simulation.hpp) validates it once and runs it.
+// SI units throughout; x is the recoating direction and z the build-platform normal.
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "recoat/contact_law.hpp"
+#include "recoat/vec.hpp"
+
+namespace recoat {
+
+struct Material {
+  std::string name = "Ti-6Al-4V";
+  double density = 4430.0;  // [kg/m^3]
+};
+
+struct Particle {
+  Vec3 position = Vec3::Zero();          // [m]
+  Vec3 velocity = Vec3::Zero();          // [m/s]
+  Vec3 angular_velocity = Vec3::Zero();  // [rad/s]
+  double radius = 0.0;                   // [m]
+  int material = 0;                      // index into Scene::materials
+  std::uint64_t id = 0;                  // stable id, unique in the scene
+  // A fixed particle keeps its initial velocity and angular velocity whatever acts on it
+  // (a driven sphere, e.g. to pull a pair apart); it still exerts forces on the others.
+  bool fixed = false;
+};
+
+// Half-space boundary {x : (x - point) . normal >= 0}; particles live on the normal side.
+struct Plane {
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::UnitZ();  // need not be unit length; normalised on validation
+};
+
+// Solid axis-aligned box [lo, hi]; contact on faces, edges and corners by closest point.
+struct Box {
+  Vec3 lo = Vec3::Zero();
+  Vec3 hi = Vec3::Zero();
+};
+
+struct Wall {
+  std::string name;                  // e.g. "substrate", "blade", "reservoir_piston"
+  std::variant<Plane, Box> shape;
+  Vec3 velocity = Vec3::Zero();      // rigid translation [m/s]; Simulation can change it later
+  int interaction = 0;               // index into Scene::interactions
+};
+
+// The box particles may occupy. Periodic directions wrap; in the others a particle whose
+// centre leaves [lo, hi] is removed and recorded (Simulation::removed()).
+struct Domain {
+  Vec3 lo = Vec3::Zero();
+  Vec3 hi = Vec3::Zero();
+  bool periodic[3] = {false, true, false};
+};
+
+struct Scene {
+  Domain domain;
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // [m/s^2]
+  std::vector<Material> materials = {Material{}};
+  // interactions[0] is particle-particle; walls refer to any entry by index.
+  std::vector<ContactLaw> interactions = {ContactLaw{}};
+  std::vector<Particle> particles;
+  std::vector<Wall> walls;
+};
+
+enum class NeighborSearch {
+  cell_grid,   // cell grid + Verlet lists (the fast path)
+  brute_force  // all pairs, O(N^2): the reference the tests hold the fast path to
+};
+
+struct SimulationOptions {
+  // Time step [s]. 0 selects 0.2*sqrt(m_min/k_N,max) (model.md section 2). A larger value is
+  // refused unless allow_unsafe_time_step is set.
+  double time_step = 0.0;
+  bool allow_unsafe_time_step = false;
+  int threads = 0;  // OpenMP threads; 0 = OpenMP's default
+  NeighborSearch neighbor_search = NeighborSearch::cell_grid;
+  // Verlet skin [m]; 0 selects half the smallest radius. Lists are rebuilt when some particle
+  // has moved more than half of it (or, for walls, particle plus wall travel exceeds it).
+  double skin = 0.0;
+  bool sort_particles = true;  // re-order particle storage along the cell grid on rebuild
+  // Stability guards. A run stops with UnstableRun when a relative overlap delta/min(R_i,R_j)
+  // exceeds max_relative_overlap (default 0.25, not 0.10: free-fall settling of the paper's soft
+  // contacts, k_N = 0.05 N/m, peaks at 12-14 % from a drop of five layers, and the peak grows with
+  // the square root of the drop height; a runaway passes any such limit within a few steps), on any NaN/Inf, or when the kinetic energy exceeds
+  // kinetic_energy_factor times the energy that could have been supplied (initial energy +
+  // gravity potential available in the domain + wall work + adhesive energy released).
+  double max_relative_overlap = 0.25;
+  double kinetic_energy_factor = 2.0;
+  std::uint64_t energy_check_interval = 50;  // steps between kinetic-energy guard checks
+  double rest_speed = 1e-4;  // [m/s] a particle slower than this counts as at rest
+};
+
+}  // namespace recoat

@@ -1,0 +1,264 @@
+#include "forces.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "walls/wall_geometry.hpp"
+
+namespace recoat::detail {
+namespace {
+
+template <bool T, RollingLaw R>
+constexpr bool kHasHistory = T || R == RollingLaw::spring;
+
+inline void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool wall) {
+  if (rel > tally.max_rel_overlap) {
+    tally.max_rel_overlap = rel;
+    tally.worst_i = i;
+    tally.worst_j = j;
+    tally.worst_is_wall = wall;
+  }
+}
+
+// Particle-particle forces for storage indices [i0, i1). Forces on i accumulate locally; those
+// on j go to f/t, which are this thread's buffers.
+template <bool T, RollingLaw R, bool A>
+void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list, const PeriodicBox& box,
+                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, ForceTally& tally) {
+  const Vec3* x = p.x.data();
+  const Vec3* v = p.v.data();
+  const Vec3* w = p.w.data();
+  const double* radius = p.radius.data();
+  const double* inv_r = p.inv_radius.data();
+  const double* mass = p.mass.data();
+  ContactHistory& h = list.history;
+  for (std::size_t i = i0; i < i1; ++i) {
+    const Vec3 xi = x[i];
+    const double ri = radius[i];
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    for (Index k = list.start[i]; k < list.start[i + 1]; ++k) {
+      const Index j = list.j[k];
+      Vec3 d = x[j] - xi;
+      if (list.image[k] != PeriodicBox::kNoShift) d += box.shift[list.image[k]];
+      const double r2 = d.squaredNorm();
+      const double sum_r = ri + radius[j];
+      double reach = sum_r;
+      if constexpr (A) reach += law.adhesion.gstar;
+      if (r2 >= reach * reach) {
+        if constexpr (kHasHistory<T, R>) if (h.touching[k]) h.clear(k);
+        continue;
+      }
+      const double r = std::sqrt(r2);
+      const Vec3 n = d / r;
+      const double g = r - sum_r;
+      Vec3 fij = Vec3::Zero();
+      if constexpr (A) fij = law.adhesion.force(g, ri * radius[j] / sum_r) * n;
+      if (g < 0.0) {
+        const double delta = -g;
+        ++tally.contacts_pp;
+        note_overlap(tally, delta * std::max(inv_r[i], inv_r[j]), static_cast<Index>(i), j, false);
+        const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+        const double damp = law.normal.damping(m_eff);
+        const double arm_i = ri + 0.5 * g, arm_j = radius[j] + 0.5 * g;
+        const Vec3 vrel = v[i] - v[j] + (arm_i * w[i] + arm_j * w[j]).cross(n);
+        const double vn = vrel.dot(n);
+        const double fn = law.normal.force(delta, vn, damp);
+        fij -= fn * n;
+        const double fn_pos = std::max(fn, 0.0);
+        if constexpr (T) {
+          const Vec3 vt = vrel - vn * n;
+          const Vec3 ft = law.tangential.force({&h.xi_t[k], &h.stick_t[k]}, n, vt, fn_pos, damp, dt);
+          fij += ft;
+          const Vec3 nxf = n.cross(ft);
+          ti += arm_i * nxf;
+          tq[j] += arm_j * nxf;
+        }
+        if constexpr (R == RollingLaw::viscous) {
+          const Vec3 m = viscous_rolling_moment(law.rolling, n, w[i] - w[j], fn_pos, ri * radius[j] / sum_r);
+          ti += m;
+          tq[j] -= m;
+        }
+        if constexpr (R == RollingLaw::spring) {
+          const double r_roll = arm_i * arm_j / (sum_r + g);
+          const Vec3 m = spring_rolling_moment(law.rolling, {&h.xi_r[k], &h.stick_r[k]}, n, w[i] - w[j],
+                                               fn_pos, r_roll, damp, dt);
+          ti += m;
+          tq[j] -= m;
+        }
+        if constexpr (kHasHistory<T, R>) h.touching[k] = 1;
+      } else {
+        if constexpr (kHasHistory<T, R>) if (h.touching[k]) h.clear(k);
+      }
+      fi += fij;
+      f[j] -= fij;
+    }
+    f[i] += fi;
+    tq[i] += ti;
+  }
+}
+
+// Particle-wall forces for entries [k0, k1) of one wall's list; each particle appears once,
+// so forces go straight into p.f / p.t.
+template <bool T, RollingLaw R, bool A>
+void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const Wall& wall, double dt,
+                 std::size_t k0, std::size_t k1, Vec3& wall_force, ForceTally& tally) {
+  ContactHistory& h = list.history;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const Index i = list.particle[k];
+    const WallPoint wp = closest_point(wall.shape, p.x[i]);
+    const double ri = p.radius[i];
+    const double g = wp.dist - ri;
+    double reach = 0.0;
+    if constexpr (A) reach = law.adhesion.gstar;
+    if (g >= reach) {
+      if constexpr (kHasHistory<T, R>) if (h.touching[k]) h.clear(k);
+      continue;
+    }
+    const Vec3& n = wp.n;
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    if constexpr (A) fi = law.adhesion.force(g, ri) * n;
+    if (g < 0.0) {
+      const double delta = -g;
+      ++tally.contacts_pw;
+      note_overlap(tally, delta * p.inv_radius[i], i, i, true);
+      const double damp = law.normal.damping(p.mass[i]);
+      const double arm = ri + g;
+      const Vec3 vrel = p.v[i] + arm * p.w[i].cross(n) - wall.velocity;
+      const double vn = vrel.dot(n);
+      const double fn = law.normal.force(delta, vn, damp);
+      fi -= fn * n;
+      const double fn_pos = std::max(fn, 0.0);
+      if constexpr (T) {
+        const Vec3 vt = vrel - vn * n;
+        const Vec3 ft = law.tangential.force({&h.xi_t[k], &h.stick_t[k]}, n, vt, fn_pos, damp, dt);
+        fi += ft;
+        ti += arm * n.cross(ft);
+      }
+      if constexpr (R == RollingLaw::viscous) ti += viscous_rolling_moment(law.rolling, n, p.w[i], fn_pos, ri);
+      if constexpr (R == RollingLaw::spring)
+        ti += spring_rolling_moment(law.rolling, {&h.xi_r[k], &h.stick_r[k]}, n, p.w[i], fn_pos, arm, damp, dt);
+      if constexpr (kHasHistory<T, R>) h.touching[k] = 1;
+    } else {
+      if constexpr (kHasHistory<T, R>) if (h.touching[k]) h.clear(k);
+    }
+    p.f[i] += fi;
+    p.t[i] += ti;
+    wall_force -= fi;
+  }
+}
+
+inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid / nt; }
+
+}  // namespace
+
+ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,
+                               std::vector<WallState>& walls, double dt) {
+  const std::size_t n = p.size();
+  if (static_cast<int>(f_buffer.size()) < threads) {
+    f_buffer.resize(threads);
+    t_buffer.resize(threads);
+  }
+  std::vector<ForceTally> tallies(threads);
+  std::vector<std::vector<Vec3>> wall_force(threads, std::vector<Vec3>(walls.size(), Vec3::Zero()));
+  int used = 1;
+
+#pragma omp parallel num_threads(threads)
+  {
+    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+    if (tid == 0) used = nt;
+    Vec3* f = p.f.data();
+    Vec3* tq = p.t.data();
+    if (tid == 0) {
+      std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
+      std::fill(p.t.begin(), p.t.end(), Vec3::Zero());
+    } else {
+      f_buffer[tid].assign(n, Vec3::Zero());
+      t_buffer[tid].assign(n, Vec3::Zero());
+      f = f_buffer[tid].data();
+      tq = t_buffer[tid].data();
+    }
+    const std::size_t i0 = chunk_begin(n, tid, nt), i1 = chunk_begin(n, tid + 1, nt);
+    ForceTally& tally = tallies[tid];
+    dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
+      pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, f, tq, tally);
+    });
+#pragma omp barrier
+    if (nt > 1) {
+      for (std::size_t i = i0; i < i1; ++i)
+        for (int t = 1; t < nt; ++t) {
+          p.f[i] += f_buffer[t][i];
+          p.t[i] += t_buffer[t][i];
+        }
+#pragma omp barrier
+    }
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const std::size_t m = wall_lists[w].size();
+      const std::size_t k0 = chunk_begin(m, tid, nt), k1 = chunk_begin(m, tid + 1, nt);
+      dispatch(wall_laws[w], [&]<bool T, RollingLaw R, bool A>() {
+        wall_kernel<T, R, A>(wall_laws[w], p, wall_lists[w], walls[w].wall, dt, k0, k1, wall_force[tid][w], tally);
+      });
+#pragma omp barrier
+    }
+  }
+  ForceTally total;
+  for (std::size_t w = 0; w < walls.size(); ++w) walls[w].force.setZero();
+  for (int t = 0; t < used; ++t) {
+    total.merge(tallies[t]);
+    for (std::size_t w = 0; w < walls.size(); ++w) walls[w].force += wall_force[t][w];
+  }
+  return total;
+}
+
+ForceTally ForceField::energy(const ParticleStore& p, const PairList& pairs, const std::vector<WallList>& wall_lists,
+                              const std::vector<WallState>& walls) const {
+  const std::size_t n = p.size();
+  std::vector<ForceTally> tallies(threads);
+  int used = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
+    if (tid == 0) used = nt;
+    ForceTally& tally = tallies[tid];
+    const ResolvedLaw& law = pair_law;
+    const ContactHistory& h = pairs.history;
+    for (std::size_t i = chunk_begin(n, tid, nt); i < chunk_begin(n, tid + 1, nt); ++i) {
+      for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+        const Index j = pairs.j[k];
+        Vec3 d = p.x[j] - p.x[i] + box->shift[pairs.image[k]];
+        const double sum_r = p.radius[i] + p.radius[j];
+        const double g = d.norm() - sum_r;
+        if (law.adhesion.active()) tally.u_adhesive += law.adhesion.energy(g, p.radius[i] * p.radius[j] / sum_r);
+        if (g >= 0.0) continue;
+        ++tally.contacts_pp;
+        note_overlap(tally, -g * std::max(p.inv_radius[i], p.inv_radius[j]), static_cast<Index>(i), j, false);
+        tally.u_elastic += law.normal.energy(-g);
+        if (h.tangential && h.touching[k]) tally.u_elastic += law.tangential.energy(h.xi_t[k]);
+        if (h.rolling && h.touching[k]) tally.u_elastic += 0.5 * law.rolling.k * h.xi_r[k].squaredNorm();
+      }
+    }
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const WallList& list = wall_lists[w];
+      const ResolvedLaw& wl = wall_laws[w];
+      for (std::size_t k = chunk_begin(list.size(), tid, nt); k < chunk_begin(list.size(), tid + 1, nt); ++k) {
+        const Index i = list.particle[k];
+        const double g = closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i];
+        if (wl.adhesion.active()) tally.u_adhesive += wl.adhesion.energy(g, p.radius[i]);
+        if (g >= 0.0) continue;
+        ++tally.contacts_pw;
+        note_overlap(tally, -g * p.inv_radius[i], i, i, true);
+        tally.u_elastic += wl.normal.energy(-g);
+        if (list.history.tangential && list.history.touching[k])
+          tally.u_elastic += wl.tangential.energy(list.history.xi_t[k]);
+        if (list.history.rolling && list.history.touching[k])
+          tally.u_elastic += 0.5 * wl.rolling.k * list.history.xi_r[k].squaredNorm();
+      }
+    }
+  }
+  ForceTally total;
+  for (int t = 0; t < used; ++t) total.merge(tallies[t]);
+  return total;
+}
+
+}  // namespace recoat::detail

@@ -1,0 +1,59 @@
+#pragma once
+// Force evaluation over the neighbour lists: the hot path. Kernels are instantiated per law
+// combination (contact/law.hpp) and run over contiguous index chunks, one per thread; pair
+// forces on j go to per-thread buffers that are summed in thread order, so a run is bitwise
+// reproducible for a fixed thread count.
+#include <cstdint>
+#include <vector>
+
+#include "contact/law.hpp"
+#include "neighbors/contact_history.hpp"
+#include "particle_store.hpp"
+#include "periodic_box.hpp"
+#include "recoat/scene.hpp"
+
+namespace recoat::detail {
+
+struct WallState {
+  Wall wall;                   // shape at its current position
+  Vec3 force = Vec3::Zero();   // force exerted on the wall by the particles, last evaluation
+  double travel_since_build = 0.0;
+};
+
+struct ForceTally {
+  std::uint64_t contacts_pp = 0, contacts_pw = 0;
+  double max_rel_overlap = 0.0;
+  Index worst_i = 0, worst_j = 0;  // storage index of the pair (worst_j = worst_i for walls)
+  bool worst_is_wall = false;
+  double u_elastic = 0.0, u_adhesive = 0.0;  // energy pass only
+
+  void merge(const ForceTally& o) {
+    contacts_pp += o.contacts_pp;
+    contacts_pw += o.contacts_pw;
+    u_elastic += o.u_elastic;
+    u_adhesive += o.u_adhesive;
+    if (o.max_rel_overlap > max_rel_overlap) {
+      max_rel_overlap = o.max_rel_overlap;
+      worst_i = o.worst_i;
+      worst_j = o.worst_j;
+      worst_is_wall = o.worst_is_wall;
+    }
+  }
+};
+
+struct ForceField {
+  const PeriodicBox* box = nullptr;
+  ResolvedLaw pair_law;
+  std::vector<ResolvedLaw> wall_laws;  // one per wall
+  int threads = 1;
+  std::vector<std::vector<Vec3>> f_buffer, t_buffer;  // per thread >= 1
+
+  // Interaction forces and moments into p.f / p.t; advances contact history.
+  ForceTally compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,
+                     std::vector<WallState>& walls, double dt);
+  // Elastic and adhesive potential energy, contact counts and overlaps; changes nothing.
+  ForceTally energy(const ParticleStore& p, const PairList& pairs, const std::vector<WallList>& wall_lists,
+                    const std::vector<WallState>& walls) const;
+};
+
+}  // namespace recoat::detail

@@ -1,0 +1,43 @@
+#pragma once
+// Pair search: a cell grid (fast path) and all-pairs (reference). Both list every pair with
+// |x_j - x_i| < R_i + R_j + extra, periodic images included, and store it under the lower
+// storage index.
+#include <vector>
+
+#include "neighbors/contact_history.hpp"
+#include "particle_store.hpp"
+#include "periodic_box.hpp"
+
+namespace recoat::detail {
+
+class CellGrid {
+ public:
+  // Cells of edge >= min_cell over the box (capped at max_cells in total).
+  void setup(const PeriodicBox& box, double min_cell, std::size_t max_cells = 4'000'000);
+  // Bins positions; afterwards order() lists storage indices cell by cell.
+  void bin(const std::vector<Vec3>& x, const std::vector<Index>& subset);
+  const std::vector<Index>& order() const { return order_; }
+  std::size_t cell_count() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
+
+  void build_pairs(const ParticleStore& p, const PeriodicBox& box, double extra, int threads,
+                   PairList& out) const;
+
+ private:
+  int cell_of(const Vec3& x) const;
+  PeriodicBox box_;
+  int n_[3] = {1, 1, 1};
+  Vec3 inv_cell_ = Vec3::Ones();
+  std::vector<int> cell_;            // per storage index (of the binned positions)
+  std::vector<Index> order_;         // storage indices sorted by cell
+  std::vector<Index> cell_start_;    // order_[cell_start_[c] .. cell_start_[c+1]) are in cell c
+};
+
+void build_pairs_brute_force(const ParticleStore& p, const PeriodicBox& box, double extra, PairList& out);
+
+// Carries contact history from `old` (built for the storage order before a permutation) into
+// `fresh`; new_to_old[k] is the old storage index of new slot k.
+void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, PairList& fresh);
+void transfer_history(const WallList& old, const std::vector<Index>& new_to_old, std::size_t old_count,
+                      WallList& fresh);
+
+}  // namespace recoat::detail

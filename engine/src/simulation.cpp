@@ -1,0 +1,383 @@
+#include "recoat/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <sstream>
+
+#include "simulation_impl.hpp"
+#include "validation.hpp"
+#include "walls/wall_geometry.hpp"
+
+namespace recoat {
+using detail::Index;
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(4);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(o) {
+  if (auto errors = validate(scene, opt); !errors.empty()) throw InvalidScene(std::move(errors));
+  for (auto& w : scene.walls)
+    if (auto* pl = std::get_if<Plane>(&w.shape)) pl->normal.normalize();
+
+  box = detail::PeriodicBox(scene.domain);
+  threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  field.box = &box;
+  field.threads = threads;
+  field.pair_law = detail::ResolvedLaw(scene.interactions[0]);
+  for (const auto& w : scene.walls) field.wall_laws.emplace_back(scene.interactions[w.interaction]);
+
+  const std::size_t n = scene.particles.size();
+  p.x.resize(n); p.v.resize(n); p.w.resize(n);
+  p.f.assign(n, Vec3::Zero()); p.t.assign(n, Vec3::Zero()); p.x_build.resize(n);
+  p.radius.resize(n); p.inv_radius.resize(n); p.mass.resize(n); p.inv_mass.resize(n);
+  p.inv_inertia.resize(n); p.material.resize(n); p.id.resize(n); p.fixed.resize(n);
+  double r_min = INFINITY, r_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Particle& q = scene.particles[i];
+    const double r = q.radius;
+    p.x[i] = q.position; p.v[i] = q.velocity; p.w[i] = q.angular_velocity;
+    p.radius[i] = r;
+    p.inv_radius[i] = 1.0 / r;
+    p.mass[i] = 4.0 / 3.0 * std::numbers::pi * r * r * r * scene.materials[q.material].density;
+    p.inv_mass[i] = 1.0 / p.mass[i];
+    p.inv_inertia[i] = 1.0 / (0.4 * p.mass[i] * r * r);
+    p.material[i] = q.material;
+    p.id[i] = q.id;
+    p.fixed[i] = q.fixed ? 1 : 0;
+    r_min = std::min(r_min, r);
+    r_max = std::max(r_max, r);
+  }
+  dt_crit = detail::critical_time_step(scene);
+  dt = opt.time_step > 0.0 ? opt.time_step : dt_crit;
+  skin = detail::effective_skin(scene, opt);
+  pair_extra = field.pair_law.reach() + skin;
+  for (const auto& w : scene.walls) walls.push_back({w, Vec3::Zero(), 0.0});
+  wall_lists.resize(walls.size());
+  grid.setup(box, 2.0 * r_max + pair_extra);
+
+  rebuild();
+  evaluate_forces();
+  wall_power = driven_power();
+  const Diagnostics d0 = Simulation::Impl::diagnostics_now();
+  energy0 = d0.total_energy;
+  budget0 = energy0 - gravity_potential_min();
+}
+
+void Simulation::Impl::rebuild() {
+  const std::size_t n_old = p.size();
+  std::vector<Index> kept;
+  kept.reserve(n_old);
+  for (std::size_t i = 0; i < n_old; ++i) {
+    if (box.outside(p.x[i])) {
+      removed.push_back({p.id[i], p.x[i], p.v[i], p.radius[i], time});
+      if (!p.fixed[i])
+        removed_energy += 0.5 * p.mass[i] * p.v[i].squaredNorm() + 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i] -
+                          p.mass[i] * scene.gravity.dot(p.x[i]);
+    } else {
+      kept.push_back(static_cast<Index>(i));
+    }
+  }
+  for (Index i : kept) box.wrap(p.x[i]);
+  std::vector<Index> order = kept;
+  if (opt.sort_particles) {
+    grid.bin(p.x, kept);
+    order = grid.order();
+  }
+  bool identity = order.size() == n_old;
+  for (std::size_t k = 0; identity && k < order.size(); ++k) identity = order[k] == k;
+
+  detail::PairList old_pairs = std::move(pairs);
+  std::vector<detail::WallList> old_walls = std::move(wall_lists);
+  if (!identity) p.permute(order);
+  const std::size_t n = p.size();
+
+  if (opt.neighbor_search == NeighborSearch::cell_grid) {
+    std::vector<Index> all(n);
+    std::iota(all.begin(), all.end(), Index{0});
+    grid.bin(p.x, all);
+    grid.build_pairs(p, box, pair_extra, threads, pairs);
+  } else {
+    detail::build_pairs_brute_force(p, box, pair_extra, pairs);
+  }
+  pairs.history.reset_layout(pairs.size(), field.pair_law.needs_tangential_history(),
+                             field.pair_law.needs_rolling_history());
+  detail::transfer_history(old_pairs, order, pairs);
+
+  wall_lists.assign(walls.size(), {});
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const auto& law = field.wall_laws[w];
+    const double reach = law.reach() + skin;
+    auto& list = wall_lists[w];
+    for (std::size_t i = 0; i < n; ++i)
+      if (detail::closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i] < reach)
+        list.particle.push_back(static_cast<Index>(i));
+    list.history.reset_layout(list.size(), law.needs_tangential_history(), law.needs_rolling_history());
+    if (w < old_walls.size()) detail::transfer_history(old_walls[w], order, n_old, list);
+    walls[w].travel_since_build = 0.0;
+  }
+  p.x_build = p.x;
+  need_rebuild = false;
+  ++rebuilds;
+}
+
+void Simulation::Impl::evaluate_forces() {
+  tally = field.compute(p, pairs, wall_lists, walls, dt);
+  peak_overlap = std::max(peak_overlap, tally.max_rel_overlap);
+  if (tally.max_rel_overlap > opt.max_relative_overlap) {
+    Diagnosis d;
+    d.check = "overlap";
+    d.particle_ids.push_back(p.id[tally.worst_i]);
+    if (!tally.worst_is_wall) d.particle_ids.push_back(p.id[tally.worst_j]);
+    d.message = "relative overlap " + fmt(tally.max_rel_overlap) + " exceeds the limit " +
+                fmt(opt.max_relative_overlap) + (tally.worst_is_wall ? " (particle-wall)" : " (particle-particle)");
+    fail(std::move(d));
+  }
+}
+
+double Simulation::Impl::driven_power() const {
+  double power = 0.0;
+  for (const auto& w : walls) power -= w.force.dot(w.wall.velocity);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.fixed[i]) power -= p.f[i].dot(p.v[i]);
+  return power;
+}
+
+double Simulation::Impl::gravity_potential() const {
+  double u = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) u -= p.mass[i] * scene.gravity.dot(p.x[i]);
+  return u;
+}
+
+double Simulation::Impl::gravity_potential_min() const {
+  // -m g.x is smallest at the domain corner furthest along g.
+  Vec3 corner;
+  for (int a = 0; a < 3; ++a) corner[a] = scene.gravity[a] > 0 ? box.hi[a] : box.lo[a];
+  double m = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) m += p.mass[i];
+  return -m * scene.gravity.dot(corner);
+}
+
+void Simulation::Impl::fail(Diagnosis d) {
+  broken = true;
+  d.step = steps;
+  d.time = time;
+  if (d.hint.empty())
+    d.hint = "time step " + fmt(dt) + " s against the bound 0.2*sqrt(m_min/k_N) = " + fmt(dt_crit) +
+             " s; reduce time_step, or check the initial configuration and the wall speeds";
+  throw UnstableRun(std::move(d));
+}
+
+void Simulation::Impl::advance() {
+  const double h = 0.5 * dt;
+  const Vec3 g = scene.gravity;
+  const std::size_t n = p.size();
+  double disp2 = 0.0;
+  bool bad = false, outside = false;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : disp2) reduction(|| : bad, outside)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!p.fixed[i]) {
+      p.v[i] += h * (p.f[i] * p.inv_mass[i] + g);
+      p.w[i] += (h * p.inv_inertia[i]) * p.t[i];
+    }
+    p.x[i] += dt * p.v[i];
+    disp2 = std::max(disp2, (p.x[i] - p.x_build[i]).squaredNorm());
+    bad = bad || !std::isfinite(p.x[i].sum());
+    outside = outside || box.outside(p.x[i]);
+  }
+  double wall_travel = 0.0;
+  for (auto& w : walls) {
+    detail::translate(w.wall.shape, dt * w.wall.velocity);
+    w.travel_since_build += dt * w.wall.velocity.norm();
+    wall_travel = std::max(wall_travel, w.travel_since_build);
+  }
+  time += dt;
+  ++steps;
+  if (bad) {
+    Diagnosis d;
+    d.check = "non_finite";
+    for (std::size_t i = 0; i < n && d.particle_ids.size() < 10; ++i)
+      if (!std::isfinite(p.x[i].sum())) d.particle_ids.push_back(p.id[i]);
+    d.message = "non-finite position of " + std::to_string(d.particle_ids.size()) + "+ particle(s)";
+    fail(std::move(d));
+  }
+  const double disp = std::sqrt(disp2);
+  if (need_rebuild || outside || 2.0 * disp > skin || disp + wall_travel > skin) rebuild();
+  evaluate_forces();
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(|| : bad)
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    p.v[i] += h * (p.f[i] * p.inv_mass[i] + g);
+    p.w[i] += (h * p.inv_inertia[i]) * p.t[i];
+    bad = bad || !std::isfinite(p.v[i].sum() + p.w[i].sum());
+  }
+  if (bad) {
+    Diagnosis d;
+    d.check = "non_finite";
+    for (std::size_t i = 0; i < p.size() && d.particle_ids.size() < 10; ++i)
+      if (!std::isfinite(p.v[i].sum() + p.w[i].sum())) d.particle_ids.push_back(p.id[i]);
+    d.message = "non-finite velocity or force on " + std::to_string(d.particle_ids.size()) + "+ particle(s)";
+    fail(std::move(d));
+  }
+  const double power = driven_power();
+  wall_work += 0.5 * (wall_power + power) * dt;
+  wall_power = power;
+  if (steps % opt.energy_check_interval == 0) check_kinetic_energy();
+}
+
+void Simulation::Impl::check_kinetic_energy() {
+  double ke = 0.0, vmax2 = 0.0;
+  std::size_t fastest = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    ke += 0.5 * p.mass[i] * p.v[i].squaredNorm() + 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i];
+    if (p.v[i].squaredNorm() > vmax2) { vmax2 = p.v[i].squaredNorm(); fastest = i; }
+  }
+  double adhesive = 0.0;
+  bool any_adhesion = field.pair_law.adhesion.active();
+  for (const auto& l : field.wall_laws) any_adhesion = any_adhesion || l.adhesion.active();
+  if (any_adhesion) adhesive = field.energy(p, pairs, wall_lists, walls).u_adhesive;
+  // Largest kinetic energy a dissipative system could have reached (E_el >= 0 dropped).
+  const double budget = budget0 + wall_work - adhesive - removed_energy;
+  if (ke > opt.kinetic_energy_factor * std::max(budget, 0.0) + 1e-300) {
+    Diagnosis d;
+    d.check = "kinetic_energy";
+    if (p.size()) d.particle_ids.push_back(p.id[fastest]);
+    d.message = "kinetic energy " + fmt(ke) + " J exceeds " + fmt(opt.kinetic_energy_factor) +
+                " x the energy available " + fmt(budget) + " J (fastest particle at " + fmt(std::sqrt(vmax2)) +
+                " m/s): energy is being created";
+    fail(std::move(d));
+  }
+}
+
+Diagnostics Simulation::Impl::diagnostics_now() const {
+  Diagnostics d;
+  d.step = steps;
+  d.time = time;
+  d.particles = p.size();
+  d.removed = removed.size();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double s2 = p.v[i].squaredNorm();
+    d.max_speed = std::max(d.max_speed, std::sqrt(s2));
+    if (std::sqrt(s2) < opt.rest_speed) ++d.at_rest;
+    if (p.fixed[i]) continue;
+    d.kinetic_translational += 0.5 * p.mass[i] * s2;
+    d.kinetic_rotational += 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i];
+  }
+  d.potential_gravity = gravity_potential();
+  const detail::ForceTally e = field.energy(p, pairs, wall_lists, walls);
+  d.potential_elastic = e.u_elastic;
+  d.potential_adhesive = e.u_adhesive;
+  d.contacts_particle = e.contacts_pp;
+  d.contacts_wall = e.contacts_pw;
+  d.max_relative_overlap = e.max_rel_overlap;
+  d.peak_relative_overlap = peak_overlap;
+  d.coordination_number = p.size() ? double(2 * e.contacts_pp + e.contacts_pw) / double(p.size()) : 0.0;
+  d.wall_work = wall_work;
+  d.total_energy =
+      d.kinetic_translational + d.kinetic_rotational + d.potential_elastic + d.potential_adhesive + d.potential_gravity;
+  d.dissipated_work = energy0 + wall_work - d.total_energy - removed_energy;
+  d.neighbor_rebuilds = rebuilds;
+  return d;
+}
+
+// --- public interface -------------------------------------------------------------------
+
+Simulation::Simulation(Scene scene, SimulationOptions options)
+    : impl_(std::make_unique<Impl>(std::move(scene), options)) {}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+void Simulation::run(std::uint64_t steps, const ProgressCallback& callback, std::uint64_t callback_interval) {
+  if (impl_->broken) throw std::logic_error("simulation stopped by a stability guard cannot continue");
+  if (callback_interval == 0) callback_interval = 1;
+  for (std::uint64_t s = 1; s <= steps; ++s) {
+    impl_->advance();
+    if (callback && (s % callback_interval == 0 || s == steps))
+      if (!callback(Progress{s, steps, impl_->time})) throw Cancelled();
+  }
+}
+
+double Simulation::time() const { return impl_->time; }
+double Simulation::time_step() const { return impl_->dt; }
+double Simulation::critical_time_step() const { return impl_->dt_crit; }
+std::uint64_t Simulation::steps_done() const { return impl_->steps; }
+std::size_t Simulation::particle_count() const { return impl_->p.size(); }
+Diagnostics Simulation::diagnostics() const { return impl_->diagnostics_now(); }
+const std::vector<RemovedParticle>& Simulation::removed() const { return impl_->removed; }
+std::size_t Simulation::wall_count() const { return impl_->walls.size(); }
+Wall Simulation::wall(std::size_t i) const { return impl_->walls.at(i).wall; }
+Vec3 Simulation::wall_force(std::size_t i) const { return impl_->walls.at(i).force; }
+const Scene& Simulation::scene() const { return impl_->scene; }
+const SimulationOptions& Simulation::options() const { return impl_->opt; }
+
+void Simulation::set_wall_velocity(std::size_t i, const Vec3& velocity) {
+  if (!velocity.allFinite()) throw std::invalid_argument("set_wall_velocity: velocity must be finite");
+  impl_->walls.at(i).wall.velocity = velocity;
+  impl_->wall_power = impl_->driven_power();
+}
+
+void Simulation::set_gravity(const Vec3& gravity) {
+  for (int a = 0; a < 3; ++a)
+    if (impl_->box.periodic[a] && gravity[a] != 0.0)
+      throw std::invalid_argument("set_gravity: gravity must have no component along a periodic direction");
+  if (!gravity.allFinite()) throw std::invalid_argument("set_gravity: gravity must be finite");
+  // Keep the energy balance continuous: re-base E(0) on the new potential.
+  const double before = impl_->gravity_potential(), before_min = impl_->gravity_potential_min();
+  impl_->scene.gravity = gravity;
+  impl_->energy0 += impl_->gravity_potential() - before;
+  impl_->budget0 += (impl_->gravity_potential() - before) - (impl_->gravity_potential_min() - before_min);
+}
+
+ParticleSnapshot Simulation::snapshot() const {
+  const auto& p = impl_->p;
+  std::vector<std::size_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+  ParticleSnapshot s;
+  for (std::size_t i : order) {
+    s.id.push_back(p.id[i]);
+    s.position.push_back(p.x[i]);
+    s.velocity.push_back(p.v[i]);
+    s.angular_velocity.push_back(p.w[i]);
+    s.force.push_back(p.f[i]);
+    s.torque.push_back(p.t[i]);
+    s.radius.push_back(p.radius[i]);
+    s.material.push_back(p.material[i]);
+  }
+  return s;
+}
+
+std::size_t ParticleSnapshot::index_of(std::uint64_t stable_id) const {
+  auto it = std::lower_bound(id.begin(), id.end(), stable_id);
+  if (it == id.end() || *it != stable_id) throw std::out_of_range("no particle with id " + std::to_string(stable_id));
+  return static_cast<std::size_t>(it - id.begin());
+}
+
+std::vector<std::pair<std::uint64_t, std::uint64_t>> Simulation::neighbor_pairs() const {
+  const auto& p = impl_->p;
+  const auto& l = impl_->pairs;
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> out;
+  out.reserve(l.size());
+  for (std::size_t i = 0; i + 1 < l.start.size(); ++i)
+    for (Index k = l.start[i]; k < l.start[i + 1]; ++k) {
+      const auto a = p.id[i], b = p.id[l.j[k]];
+      out.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace recoat

@@ -1,0 +1,49 @@
+#pragma once
+#include <vector>
+
+#include "forces.hpp"
+#include "neighbors/neighbor_search.hpp"
+#include "recoat/simulation.hpp"
+
+namespace recoat {
+
+struct Simulation::Impl {
+  Scene scene;
+  SimulationOptions opt;
+  detail::PeriodicBox box;
+  detail::ParticleStore p;
+  detail::ForceField field;
+  detail::PairList pairs;
+  std::vector<detail::WallState> walls;
+  std::vector<detail::WallList> wall_lists;
+  detail::CellGrid grid;
+
+  int threads = 1;
+  double dt = 0.0, dt_crit = 0.0, skin = 0.0;
+  double pair_extra = 0.0;  // adhesion reach + skin: the pair-list distance beyond contact
+  double time = 0.0;
+  std::uint64_t steps = 0, rebuilds = 0;
+  bool need_rebuild = true;
+  bool broken = false;  // a guard fired: the state is not trusted any more
+  std::vector<RemovedParticle> removed;
+  detail::ForceTally tally;
+  double peak_overlap = 0.0;
+
+  // Energy bookkeeping for the dissipated-work balance and the kinetic-energy guard.
+  double energy0 = 0.0, wall_work = 0.0, wall_power = 0.0;
+  double budget0 = 0.0;  // E(0) - min over the domain of the gravity potential
+  double removed_energy = 0.0;  // energy carried out of the domain by removed particles
+
+  Impl(Scene s, SimulationOptions o);
+  void rebuild();
+  void evaluate_forces();
+  void advance();
+  double driven_power() const;
+  double gravity_potential() const;
+  double gravity_potential_min() const;
+  void check_kinetic_energy();
+  Diagnostics diagnostics_now() const;
+  [[noreturn]] void fail(Diagnosis d);
+};
+
+}  // namespace recoat

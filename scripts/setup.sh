@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages recoat builds and tests with. Idempotent: only what is
+# missing is installed, so a machine that has everything makes no network request.
+set -euo pipefail
+pkgs=(
+  build-essential cmake pkg-config git
+  libeigen3-dev            # small fixed-size vector algebra in the engine
+  libhdf5-dev              # HDF5 C/C++ API for result files
+  libcpp-httplib-dev       # HTTP server and client
+  nlohmann-json3-dev       # JSON specs and results
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev
+  libsqlite3-dev           # job records of the server
+)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo=""; [ "$(id -u)" -ne 0 ] && sudo=sudo
+  export DEBIAN_FRONTEND=noninteractive
+  echo "setup: installing ${missing[*]}"
+  # Try without a package-list refresh first; refresh only if that fails (fresh images ship none).
+  $sudo apt-get install -y -q "${missing[@]}" || { $sudo apt-get update -q && $sudo apt-get install -y -q "${missing[@]}"; }
+else
+  echo "setup: all build dependencies present"
+fi

@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(recoat_engine_tests
+  engine/test_collision.cpp
+  engine/test_adhesion.cpp
+  engine/test_rolling.cpp
+  engine/test_conservation.cpp
+  engine/test_neighbors.cpp
+  engine/test_stability.cpp
+  engine/test_threads.cpp
+  engine/test_validation.cpp
+  engine/test_powder.cpp
+)
+target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
+gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300)
