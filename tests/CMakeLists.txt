@@ -13,4 +13,7 @@ add_executable(recoat_engine_tests
   engine/test_powder.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
-gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300)
+# ctest runs two tests at once on two cores: one OpenMP thread each (tests that are about
+# threads ask for their count explicitly), and no spin-waiting at barriers.
+gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")

@@ -1,1 +1,108 @@
+// A sphere on a frictional floor (no adhesion). Lever arm to the contact point a = R - delta
+// with delta = m g / k_N; moment of inertia I = 0.4 m R^2.
+//  * Launched sliding at v0 without spin: angular momentum about the contact point is conserved,
+//    so it ends rolling at v = v0 m a^2 / (m a^2 + I), i.e. 5/7 v0 for a = R.
+//  * Rolling with the viscous law M = -eta F_N R w_perp: (I + m a^2) dw/dt = -eta m g R w, so the
+//    speed decays exponentially at the rate eta m g R / (I + m a^2).
+//  * Rolling with the spring law in its plastic (capped) regime: |M| = mu_R F_N a, a constant
+//    deceleration mu_R m g a^2 / (I + m a^2).
+#include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "scenes.hpp"
+
+namespace recoat::test {
+namespace {
+
+constexpr double kR = 17e-6, kK = 0.05, kG = 9.81;
+
+struct Roller {
+  Simulation sim;
+  double a;  // lever arm R - delta
+};
+
+Roller make_roller(const RollingModel& rolling, double v0, bool rolling_start) {
+  const double m = mass_of(kR), delta = m * kG / kK, a = kR - delta;
+  Scene s;
+  s.domain.lo = Vec3(0, -2e-4, -1e-4);
+  s.domain.hi = Vec3(4e-4, 2e-4, 3e-4);
+  s.domain.periodic[0] = true;  // rolls on for ever through the periodic x direction
+  s.domain.periodic[1] = false;
+  s.domain.periodic[2] = false;
+  ContactLaw law = normal_only(kK, 0.4, true);
+  law.tangential.friction = 0.4;
+  law.rolling = rolling;
+  s.interactions = {law};
+  s.walls.push_back(floor_plane(0.0));
+  Particle p = sphere(0, Vec3(1e-4, 0, a), kR, Vec3(v0, 0, 0));
+  if (rolling_start) p.angular_velocity = Vec3(0, v0 / a, 0);
+  s.particles = {p};
+  SimulationOptions o;
+  o.time_step = 0.2 * std::sqrt(m / kK) / 10;
+  return {Simulation(s, o), a};
+}
+
+double speed(const Simulation& sim) { return sim.snapshot().velocity[0].x(); }
+// Mean of the speed over n steps, to average out the tangential spring's small oscillation.
+double mean_speed(Simulation& sim, int n) {
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    sim.step();
+    sum += speed(sim);
+  }
+  return sum / n;
+}
+
+TEST(Rolling, SlidingSphereEndsRollingAtFiveSevenths) {
+  const double v0 = 0.01;
+  Roller r = make_roller({}, v0, false);
+  const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
+  r.sim.run(static_cast<std::uint64_t>(0.005 / r.sim.time_step()));  // sliding ends after ~0.7 ms
+  const double expect = v0 * m * r.a * r.a / (m * r.a * r.a + inertia);
+  EXPECT_NEAR(expect / v0, 5.0 / 7.0, 0.002);  // a is within 0.1 % of R
+  EXPECT_NEAR(mean_speed(r.sim, 2000), expect, 1e-3 * expect);
+  // Rolling without slip: v = w a.
+  EXPECT_NEAR(r.sim.snapshot().angular_velocity[0].y() * r.a, expect, 2e-3 * expect);
+}
+
+TEST(Rolling, ViscousLawDecaysAtPredictedRate) {
+  const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
+  RollingModel rolling;
+  rolling.law = RollingLaw::viscous;
+  rolling.viscous_coefficient = 2.4e-4;  // [s]; of the order 4C's formula gives (model.md 14.1)
+  Roller r = make_roller(rolling, 0.01, true);
+  const double rate = rolling.viscous_coefficient * m * kG * kR / (inertia + m * r.a * r.a);
+  const auto n = static_cast<int>(2e-4 / r.sim.time_step());
+  r.sim.run(static_cast<std::uint64_t>(1e-3 / r.sim.time_step()));
+  const double v1 = mean_speed(r.sim, n), t1 = r.sim.time();
+  r.sim.run(static_cast<std::uint64_t>(8e-3 / r.sim.time_step()));
+  const double v2 = mean_speed(r.sim, n), t2 = r.sim.time();
+  const double measured = std::log(v1 / v2) / (t2 - t1);
+  EXPECT_NEAR(measured, rate, 0.01 * rate);
+}
+
+TEST(Rolling, SpringLawDeceleratesAtConstantPlasticRate) {
+  const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
+  RollingModel rolling;
+  rolling.law = RollingLaw::spring;
+  rolling.friction = 0.05;
+  Roller r = make_roller(rolling, 0.004, true);
+  const double decel = rolling.friction * m * kG * r.a * r.a / (inertia + m * r.a * r.a);
+  const auto n = static_cast<int>(2e-4 / r.sim.time_step());
+  r.sim.run(static_cast<std::uint64_t>(1e-3 / r.sim.time_step()));
+  const double v1 = mean_speed(r.sim, n), t1 = r.sim.time();
+  r.sim.run(static_cast<std::uint64_t>(4e-3 / r.sim.time_step()));
+  const double v2 = mean_speed(r.sim, n), t2 = r.sim.time();
+  EXPECT_GT(v2, 0.0);  // still rolling: the window is in the plastic regime
+  EXPECT_NEAR((v1 - v2) / (t2 - t1), decel, 0.01 * decel);
+}
+
+TEST(Rolling, NoRollingResistanceKeepsRolling) {
+  Roller r = make_roller({}, 0.01, true);
+  r.sim.run(static_cast<std::uint64_t>(0.005 / r.sim.time_step()));
+  EXPECT_NEAR(mean_speed(r.sim, 500), 0.01, 1e-4 * 0.01);
+}
+
+}  // namespace
+}  // namespace recoat::test

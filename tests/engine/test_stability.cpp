@@ -1,1 +1,99 @@
+// Guards: a time step past the bound is refused up front; with the opt-in, the blow-up it
+// causes is caught by a guard with a diagnosis, not by a crash or NaN results.
+#include <gtest/gtest.h>
 
+#include "scenes.hpp"
+
+namespace recoat::test {
+namespace {
+
+Scene dense_heap() {
+  Scene s;
+  s.domain = periodic_box(200e-6, true, true, false);
+  s.domain.hi.z() = 600e-6;
+  s.walls.push_back(floor_plane(0.0));
+  s.particles = random_gas(s.domain, 200, 10e-6, 20e-6, 0.05, 0.0, 9);
+  return s;
+}
+
+TEST(Stability, TimeStepAboveBoundIsRefusedWithTheBound) {
+  const Scene s = dense_heap();
+  const double bound = Simulation(s).critical_time_step();
+  EXPECT_NEAR(bound, 0.2 * std::sqrt(mass_of(10e-6) / 0.05), 0.02 * bound);  // smallest ~10 um
+  SimulationOptions o;
+  o.time_step = 1.5 * bound;
+  try {
+    Simulation sim(s, o);
+    FAIL() << "expected InvalidScene";
+  } catch (const InvalidScene& e) {
+    ASSERT_EQ(e.errors().size(), 1u);
+    EXPECT_EQ(e.errors()[0].field, "options.time_step");
+    EXPECT_NE(e.errors()[0].allowed.find("0.2*sqrt(m_min/k_N)"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("options.time_step"), std::string::npos);
+  }
+}
+
+TEST(Stability, UnsafeStepBlowUpIsCaughtByAGuard) {
+  SimulationOptions o;
+  const Scene s = dense_heap();
+  o.time_step = 8.0 * Simulation(s).critical_time_step();
+  o.allow_unsafe_time_step = true;
+  Simulation sim(s, o);
+  try {
+    sim.run(200000);
+    FAIL() << "expected UnstableRun";
+  } catch (const UnstableRun& e) {
+    const Diagnosis& d = e.diagnosis();
+    EXPECT_TRUE(d.check == "overlap" || d.check == "kinetic_energy" || d.check == "non_finite") << d.check;
+    EXPECT_GT(d.step, 0u);
+    EXPECT_GT(d.time, 0.0);
+    EXPECT_FALSE(d.particle_ids.empty());
+    EXPECT_NE(d.hint.find("bound"), std::string::npos);
+  }
+  EXPECT_THROW(sim.run(1), std::logic_error);  // a broken run cannot go on
+}
+
+TEST(Stability, RunawayOverlapNamesThePair) {
+  Scene s = empty_scene();
+  // 1 m/s head-on at k_N = 0.05 N/m: the overlap would reach ~1.4 R.
+  s.particles = {sphere(4, Vec3(-11e-6, 0, 0), 10e-6, Vec3(0.5, 0, 0)), sphere(9, Vec3(11e-6, 0, 0), 10e-6, Vec3(-0.5, 0, 0))};
+  SimulationOptions o;
+  o.max_relative_overlap = 0.1;
+  Simulation sim(s, o);
+  try {
+    sim.run(1000);
+    FAIL() << "expected UnstableRun";
+  } catch (const UnstableRun& e) {
+    EXPECT_EQ(e.diagnosis().check, "overlap");
+    EXPECT_EQ(e.diagnosis().particle_ids, (std::vector<std::uint64_t>{4, 9}));
+  }
+}
+
+TEST(Stability, EnergyCreationTripsKineticEnergyGuard) {
+  // Overlap guard off: only the kinetic-energy check can stop this unsafe run.
+  SimulationOptions o;
+  const Scene s = dense_heap();
+  o.time_step = 8.0 * Simulation(s).critical_time_step();
+  o.allow_unsafe_time_step = true;
+  o.max_relative_overlap = 1e9;
+  o.energy_check_interval = 1;
+  Simulation sim(s, o);
+  try {
+    sim.run(200000);
+    FAIL() << "expected UnstableRun";
+  } catch (const UnstableRun& e) {
+    EXPECT_TRUE(e.diagnosis().check == "kinetic_energy" || e.diagnosis().check == "non_finite") << e.what();
+  }
+}
+
+TEST(Stability, DefaultStepRunsTheSameHeapCleanly) {
+  Simulation sim(dense_heap());
+  sim.run(5000);
+  const Diagnostics d = sim.diagnostics();
+  EXPECT_TRUE(std::isfinite(d.total_energy));
+  EXPECT_GT(d.dissipated_work, 0.0);
+  EXPECT_LT(d.peak_relative_overlap, 0.25);
+}
+
+}  // namespace
+}  // namespace recoat::test

@@ -1,1 +1,49 @@
+// Determinism: a fixed thread count gives bitwise identical runs; 1 and 2 threads differ only
+// by the summation order of pair forces, i.e. by round-off, amplified by the chaotic dynamics.
+#include <gtest/gtest.h>
 
+#include "scenes.hpp"
+
+namespace recoat::test {
+namespace {
+
+ParticleSnapshot settle(int threads, std::uint64_t steps) {
+  Scene s;
+  s.domain = periodic_box(250e-6, true, true, false);
+  s.domain.hi.z() = 500e-6;
+  ContactLaw law;
+  law.adhesion.surface_energy = 1e-4;
+  law.rolling.law = RollingLaw::viscous;
+  law.rolling.viscous_coefficient = 2e-4;
+  s.interactions = {law};
+  s.walls.push_back(floor_plane(0.0));
+  s.particles = random_gas(s.domain, 400, 10e-6, 22e-6, 0.02, 0.0, 21);
+  SimulationOptions o;
+  o.threads = threads;
+  Simulation sim(s, o);
+  sim.run(steps);
+  return sim.snapshot();
+}
+
+TEST(Threads, SameThreadCountIsBitwiseReproducible) {
+  const auto a = settle(2, 2000), b = settle(2, 2000);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.position[i], b.position[i]);
+    EXPECT_EQ(a.velocity[i], b.velocity[i]);
+    EXPECT_EQ(a.angular_velocity[i], b.angular_velocity[i]);
+  }
+}
+
+TEST(Threads, OneAndTwoThreadsAgreeWithinRoundOff) {
+  // Stated tolerance: after 500 steps of a colliding, adhesive heap, positions agree to 1e-13 m
+  // (1e-8 of a radius).
+  const auto a = settle(1, 500), b = settle(2, 500);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a.position[i] - b.position[i]).norm());
+  EXPECT_LT(worst, 1e-13);
+}
+
+}  // namespace
+}  // namespace recoat::test
