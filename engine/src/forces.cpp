@@ -23,10 +23,11 @@ inline void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool w
 }
 
 // Particle-particle forces for storage indices [i0, i1). Forces on i accumulate locally; those
-// on j go to f/t, which are this thread's buffers.
+// on j go to f/t if j < spill_begin, else to the spill buffers (indexed from spill_begin).
 template <bool T, RollingLaw R, bool A>
 void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list, const PeriodicBox& box,
-                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, ForceTally& tally) {
+                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, Vec3* f_spill, Vec3* t_spill,
+                 std::size_t spill_begin, ForceTally& tally) {
   const Vec3* x = p.x.data();
   const Vec3* v = p.v.data();
   const Vec3* w = p.w.data();
@@ -34,12 +35,16 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
   const double* inv_r = p.inv_radius.data();
   const double* mass = p.mass.data();
   ContactHistory& h = list.history;
+  Vec3* const fs = f_spill ? f_spill - spill_begin : nullptr;  // fs[j] valid for j >= spill_begin
+  Vec3* const ts = t_spill ? t_spill - spill_begin : nullptr;
   for (std::size_t i = i0; i < i1; ++i) {
     const Vec3 xi = x[i];
     const double ri = radius[i];
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (Index k = list.start[i]; k < list.start[i + 1]; ++k) {
       const Index j = list.j[k];
+      Vec3* const fj = j < spill_begin ? f + j : fs + j;
+      Vec3* const tj = j < spill_begin ? tq + j : ts + j;
       Vec3 d = x[j] - xi;
       if (list.image[k] != PeriodicBox::kNoShift) d += box.shift[list.image[k]];
       const double r2 = d.squaredNorm();
@@ -73,26 +78,26 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
           fij += ft;
           const Vec3 nxf = n.cross(ft);
           ti += arm_i * nxf;
-          tq[j] += arm_j * nxf;
+          *tj += arm_j * nxf;
         }
         if constexpr (R == RollingLaw::viscous) {
           const Vec3 m = viscous_rolling_moment(law.rolling, n, w[i] - w[j], fn_pos, ri * radius[j] / sum_r);
           ti += m;
-          tq[j] -= m;
+          *tj -= m;
         }
         if constexpr (R == RollingLaw::spring) {
           const double r_roll = arm_i * arm_j / (sum_r + g);
           const Vec3 m = spring_rolling_moment(law.rolling, {&h.xi_r[k], &h.stick_r[k]}, n, w[i] - w[j],
                                                fn_pos, r_roll, damp, dt);
           ti += m;
-          tq[j] -= m;
+          *tj -= m;
         }
         if constexpr (kHasHistory<T, R>) h.touching[k] = 1;
       } else {
         if constexpr (kHasHistory<T, R>) if (h.touching[k]) h.clear(k);
       }
       fi += fij;
-      f[j] -= fij;
+      *fj -= fij;
     }
     f[i] += fi;
     tq[i] += ti;
@@ -153,13 +158,40 @@ inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid 
 
 }  // namespace
 
+void ForceField::prepare(const PairList& pairs, std::size_t n) {
+  const int nt = std::max(1, threads);
+  first.assign(nt + 1, n);
+  spill_end.assign(nt, n);
+  // Cost of particle i ~ kOwn + its pair count; pairs.start is the prefix sum of the latter.
+  constexpr std::size_t kOwn = 2;
+  const std::size_t total = (n ? pairs.start[n] : 0) + kOwn * n;
+  first[0] = 0;
+  for (int t = 1; t < nt; ++t) {
+    const std::size_t target = total * t / nt;
+    std::size_t lo = first[t - 1], hi = n;
+    while (lo < hi) {  // first i with cost(0..i) >= target
+      const std::size_t mid = (lo + hi) / 2;
+      if (pairs.start[mid] + kOwn * mid < target) lo = mid + 1;
+      else hi = mid;
+    }
+    first[t] = lo;
+  }
+  f_spill.resize(nt);
+  t_spill.resize(nt);
+  for (int t = 0; t < nt; ++t) {
+    std::size_t end = first[t + 1];
+    for (std::size_t k = pairs.start[first[t]]; k < pairs.start[first[t + 1]]; ++k)
+      end = std::max<std::size_t>(end, pairs.j[k] + 1);
+    spill_end[t] = end;
+    f_spill[t].assign(end - first[t + 1], Vec3::Zero());
+    t_spill[t].assign(end - first[t + 1], Vec3::Zero());
+  }
+}
+
 ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,
                                std::vector<WallState>& walls, double dt) {
   const std::size_t n = p.size();
-  if (static_cast<int>(f_buffer.size()) < threads) {
-    f_buffer.resize(threads);
-    t_buffer.resize(threads);
-  }
+  if (first.size() != static_cast<std::size_t>(threads) + 1 || first.back() != n) prepare(pairs, n);
   std::vector<ForceTally> tallies(threads);
   std::vector<std::vector<Vec3>> wall_force(threads, std::vector<Vec3>(walls.size(), Vec3::Zero()));
   int used = 1;
@@ -168,31 +200,37 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
   {
     const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
     if (tid == 0) used = nt;
-    Vec3* f = p.f.data();
-    Vec3* tq = p.t.data();
-    if (tid == 0) {
+    ForceTally& tally = tallies[tid];
+    if (nt == threads) {
+      const std::size_t i0 = first[tid], i1 = first[tid + 1];
+      std::fill(p.f.begin() + i0, p.f.begin() + i1, Vec3::Zero());
+      std::fill(p.t.begin() + i0, p.t.begin() + i1, Vec3::Zero());
+      auto& fs = f_spill[tid];
+      auto& ts = t_spill[tid];
+      std::fill(fs.begin(), fs.end(), Vec3::Zero());
+      std::fill(ts.begin(), ts.end(), Vec3::Zero());
+      // Shifted views: index j >= i1 lands in the spill buffer, j < i1 in p.f directly.
+      dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), fs.data(),
+                             ts.data(), i1, tally);
+      });
+#pragma omp barrier
+      for (int s = 0; s < tid; ++s) {  // add earlier threads' spills into this range, in order
+        const std::size_t b = std::max(first[s + 1], i0), e = std::min(spill_end[s], i1);
+        for (std::size_t i = b; i < e; ++i) {
+          p.f[i] += f_spill[s][i - first[s + 1]];
+          p.t[i] += t_spill[s][i - first[s + 1]];
+        }
+      }
+    } else if (tid == 0) {  // the runtime gave fewer threads than planned: run serially
       std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
       std::fill(p.t.begin(), p.t.end(), Vec3::Zero());
-    } else {
-      f_buffer[tid].assign(n, Vec3::Zero());
-      t_buffer[tid].assign(n, Vec3::Zero());
-      f = f_buffer[tid].data();
-      tq = t_buffer[tid].data();
+      dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), nullptr, nullptr, n,
+                             tally);
+      });
     }
-    const std::size_t i0 = chunk_begin(n, tid, nt), i1 = chunk_begin(n, tid + 1, nt);
-    ForceTally& tally = tallies[tid];
-    dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
-      pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, f, tq, tally);
-    });
 #pragma omp barrier
-    if (nt > 1) {
-      for (std::size_t i = i0; i < i1; ++i)
-        for (int t = 1; t < nt; ++t) {
-          p.f[i] += f_buffer[t][i];
-          p.t[i] += t_buffer[t][i];
-        }
-#pragma omp barrier
-    }
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const std::size_t m = wall_lists[w].size();
       const std::size_t k0 = chunk_begin(m, tid, nt), k1 = chunk_begin(m, tid + 1, nt);

@@ -46,7 +46,15 @@ struct ForceField {
   ResolvedLaw pair_law;
   std::vector<ResolvedLaw> wall_laws;  // one per wall
   int threads = 1;
-  std::vector<std::vector<Vec3>> f_buffer, t_buffer;  // per thread >= 1
+
+  // Work split, set by prepare() after every neighbour-list build. Thread t owns particles
+  // [first[t], first[t+1]), balanced by pair count. Storage is cell-sorted, so the partners
+  // j > i of its pairs lie in its own range or in a short band just past it: forces on those go
+  // to the thread's spill buffer for [first[t+1], spill_end[t]), added in thread order after
+  // the pair loop. Every sum is thus in a fixed order: bitwise reproducible per thread count.
+  std::vector<std::size_t> first, spill_end;
+  std::vector<std::vector<Vec3>> f_spill, t_spill;
+  void prepare(const PairList& pairs, std::size_t n);
 
   // Interaction forces and moments into p.f / p.t; advances contact history.
   ForceTally compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,

@@ -111,20 +111,24 @@ void Simulation::Impl::rebuild() {
   }
   pairs.history.reset_layout(pairs.size(), field.pair_law.needs_tangential_history(),
                              field.pair_law.needs_rolling_history());
-  detail::transfer_history(old_pairs, order, pairs);
+  detail::transfer_history(old_pairs, order, threads, pairs);
 
   wall_lists.assign(walls.size(), {});
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const auto& law = field.wall_laws[w];
     const double reach = law.reach() + skin;
     auto& list = wall_lists[w];
+    std::vector<std::uint8_t> near(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
     for (std::size_t i = 0; i < n; ++i)
-      if (detail::closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i] < reach)
-        list.particle.push_back(static_cast<Index>(i));
+      near[i] = detail::closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i] < reach;
+    for (std::size_t i = 0; i < n; ++i)
+      if (near[i]) list.particle.push_back(static_cast<Index>(i));
     list.history.reset_layout(list.size(), law.needs_tangential_history(), law.needs_rolling_history());
     if (w < old_walls.size()) detail::transfer_history(old_walls[w], order, n_old, list);
     walls[w].travel_since_build = 0.0;
   }
+  field.prepare(pairs, n);
   p.x_build = p.x;
   need_rebuild = false;
   ++rebuilds;

@@ -15,7 +15,7 @@ struct SpringState {
 
 // Advances the spring by one step for relative velocity `vel` (in the tangent plane of n) and
 // returns the force on particle i. cap = mu * F_N,rep.
-inline Vec3 coulomb_spring(SpringState s, const Vec3& n, const Vec3& vel, double k, double damping,
+[[gnu::always_inline]] inline Vec3 coulomb_spring(SpringState s, const Vec3& n, const Vec3& vel, double k, double damping,
                            double cap, double dt, bool always_increment) {
   Vec3& xi = *s.xi;
   const double old2 = xi.squaredNorm();

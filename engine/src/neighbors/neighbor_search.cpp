@@ -48,6 +48,8 @@ void CellGrid::bin(const std::vector<Vec3>& x, const std::vector<Index>& subset)
 void CellGrid::build_pairs(const ParticleStore& p, const PeriodicBox& box, double extra, int threads,
                            PairList& out) const {
   const std::size_t n = p.size();
+  bool sorted = order_.size() == n;
+  for (std::size_t k = 0; sorted && k < n; ++k) sorted = order_[k] == k;
   std::vector<std::vector<Index>> js(threads);
   std::vector<std::vector<std::uint8_t>> imgs(threads);
   std::vector<Index> count(n + 1, 0);
@@ -85,9 +87,14 @@ void CellGrid::build_pairs(const ParticleStore& p, const PeriodicBox& box, doubl
       const double ri = p.radius[i];
       const std::size_t before = jl.size();
       for (int q = 0; q < m; ++q) {
-        for (Index s = cell_start_[neigh[q]]; s < cell_start_[neigh[q] + 1]; ++s) {
+        Index s = cell_start_[neigh[q]];
+        if (sorted) {
+          if (neigh[q] < ci) continue;           // met from the other side
+          if (neigh[q] == ci) s = static_cast<Index>(i + 1);  // storage == order_ in sorted mode
+        }
+        for (; s < cell_start_[neigh[q] + 1]; ++s) {
           const Index j = order_[s];
-          if (j <= i) continue;
+          if (!sorted && j <= i) continue;
           Vec3 d = p.x[j] - xi;
           const std::uint8_t code = box.image_code(d);
           d += box.shift[code];
@@ -133,10 +140,10 @@ void build_pairs_brute_force(const ParticleStore& p, const PeriodicBox& box, dou
   }
 }
 
-void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, PairList& fresh) {
+void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, int threads, PairList& fresh) {
   if (old.history.touching.empty()) return;
   const std::size_t n = fresh.start.size() - 1;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     for (Index k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
       const Index a = new_to_old[i], b = new_to_old[fresh.j[k]];

@@ -19,6 +19,8 @@ class CellGrid {
   const std::vector<Index>& order() const { return order_; }
   std::size_t cell_count() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
 
+  // If the storage is sorted by cell (order() is the identity), only cells of higher index and
+  // the rest of i's own cell are scanned: each pair is met once, half the work of a full stencil.
   void build_pairs(const ParticleStore& p, const PeriodicBox& box, double extra, int threads,
                    PairList& out) const;
 
@@ -36,7 +38,7 @@ void build_pairs_brute_force(const ParticleStore& p, const PeriodicBox& box, dou
 
 // Carries contact history from `old` (built for the storage order before a permutation) into
 // `fresh`; new_to_old[k] is the old storage index of new slot k.
-void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, PairList& fresh);
+void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, int threads, PairList& fresh);
 void transfer_history(const WallList& old, const std::vector<Index>& new_to_old, std::size_t old_count,
                       WallList& fresh);
 
