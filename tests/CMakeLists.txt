@@ -11,6 +11,7 @@ add_executable(recoat_engine_tests
   engine/test_threads.cpp
   engine/test_validation.cpp
   engine/test_powder.cpp
+  engine/test_walls.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
 # ctest runs two tests at once on two cores: one OpenMP thread each (tests that are about

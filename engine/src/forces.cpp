@@ -27,13 +27,13 @@ inline void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool w
 template <bool T, RollingLaw R, bool A>
 void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list, const PeriodicBox& box,
                  double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, Vec3* f_spill, Vec3* t_spill,
-                 std::size_t spill_begin, ForceTally& tally) {
+                 std::size_t spill_begin, ForceTally& out) {
+  ForceTally tally;  // local: threads' tallies must not share cache lines in the hot loop
   const Vec3* x = p.x.data();
   const Vec3* v = p.v.data();
   const Vec3* w = p.w.data();
   const double* radius = p.radius.data();
   const double* inv_r = p.inv_radius.data();
-  const double* mass = p.mass.data();
   ContactHistory& h = list.history;
   Vec3* const fs = f_spill ? f_spill - spill_begin : nullptr;  // fs[j] valid for j >= spill_begin
   Vec3* const ts = t_spill ? t_spill - spill_begin : nullptr;
@@ -56,16 +56,15 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
         continue;
       }
       const double r = std::sqrt(r2);
-      const Vec3 n = d / r;
+      const Vec3 n = d * (1.0 / r);
       const double g = r - sum_r;
       Vec3 fij = Vec3::Zero();
-      if constexpr (A) fij = law.adhesion.force(g, ri * radius[j] / sum_r) * n;
+      if constexpr (A) fij = law.adhesion.force(g, list.r_eff[k]) * n;
       if (g < 0.0) {
         const double delta = -g;
         ++tally.contacts_pp;
         note_overlap(tally, delta * std::max(inv_r[i], inv_r[j]), static_cast<Index>(i), j, false);
-        const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
-        const double damp = law.normal.damping(m_eff);
+        const double damp = law.normal.damping_from_root(list.sqrt_m_eff[k]);
         const double arm_i = ri + 0.5 * g, arm_j = radius[j] + 0.5 * g;
         const Vec3 vrel = v[i] - v[j] + (arm_i * w[i] + arm_j * w[j]).cross(n);
         const double vn = vrel.dot(n);
@@ -81,7 +80,7 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
           *tj += arm_j * nxf;
         }
         if constexpr (R == RollingLaw::viscous) {
-          const Vec3 m = viscous_rolling_moment(law.rolling, n, w[i] - w[j], fn_pos, ri * radius[j] / sum_r);
+          const Vec3 m = viscous_rolling_moment(law.rolling, n, w[i] - w[j], fn_pos, list.r_eff[k]);
           ti += m;
           *tj -= m;
         }
@@ -102,13 +101,16 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
     f[i] += fi;
     tq[i] += ti;
   }
+  out.merge(tally);
 }
 
 // Particle-wall forces for entries [k0, k1) of one wall's list; each particle appears once,
 // so forces go straight into p.f / p.t.
 template <bool T, RollingLaw R, bool A>
 void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const Wall& wall, double dt,
-                 std::size_t k0, std::size_t k1, Vec3& wall_force, ForceTally& tally) {
+                 std::size_t k0, std::size_t k1, Vec3& wall_force_out, ForceTally& out) {
+  ForceTally tally;
+  Vec3 wall_force = Vec3::Zero();
   ContactHistory& h = list.history;
   for (std::size_t k = k0; k < k1; ++k) {
     const Index i = list.particle[k];
@@ -152,6 +154,8 @@ void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const
     p.t[i] += ti;
     wall_force -= fi;
   }
+  out.merge(tally);
+  wall_force_out += wall_force;
 }
 
 inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid / nt; }
@@ -258,7 +262,7 @@ ForceTally ForceField::energy(const ParticleStore& p, const PairList& pairs, con
   {
     const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
     if (tid == 0) used = nt;
-    ForceTally& tally = tallies[tid];
+    ForceTally tally;
     const ResolvedLaw& law = pair_law;
     const ContactHistory& h = pairs.history;
     for (std::size_t i = chunk_begin(n, tid, nt); i < chunk_begin(n, tid + 1, nt); ++i) {
@@ -293,6 +297,7 @@ ForceTally ForceField::energy(const ParticleStore& p, const PairList& pairs, con
           tally.u_elastic += 0.5 * wl.rolling.k * list.history.xi_r[k].squaredNorm();
       }
     }
+    tallies[tid] = tally;
   }
   ForceTally total;
   for (int t = 0; t < used; ++t) total.merge(tallies[t]);

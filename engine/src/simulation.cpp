@@ -109,6 +109,15 @@ void Simulation::Impl::rebuild() {
   } else {
     detail::build_pairs_brute_force(p, box, pair_extra, pairs);
   }
+  pairs.sqrt_m_eff.resize(pairs.size());
+  pairs.r_eff.resize(pairs.size());
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i)
+    for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+      const Index j = pairs.j[k];
+      pairs.sqrt_m_eff[k] = std::sqrt(p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
+      pairs.r_eff[k] = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+    }
   pairs.history.reset_layout(pairs.size(), field.pair_law.needs_tangential_history(),
                              field.pair_law.needs_rolling_history());
   detail::transfer_history(old_pairs, order, threads, pairs);
@@ -353,7 +362,9 @@ ParticleSnapshot Simulation::snapshot() const {
   ParticleSnapshot s;
   for (std::size_t i : order) {
     s.id.push_back(p.id[i]);
-    s.position.push_back(p.x[i]);
+    Vec3 x = p.x[i];
+    impl_->box.wrap(x);  // storage is wrapped only on rebuild
+    s.position.push_back(x);
     s.velocity.push_back(p.v[i]);
     s.angular_velocity.push_back(p.w[i]);
     s.force.push_back(p.f[i]);

@@ -19,31 +19,50 @@ Scene elastic_gas() {
   return s;
 }
 
-// Largest |E(t) - E(0)| / E(0) over the same simulated time, sampled every 10 steps.
-double max_energy_error(double dt, std::uint64_t steps) {
+// Largest |E(t) - E(0)| / E(0) over `steps`, sampled every 10 steps.
+double max_energy_error(const Scene& scene, double dt, std::uint64_t steps) {
   SimulationOptions o;
   o.time_step = dt;
-  Simulation sim(elastic_gas(), o);
+  Simulation sim(scene, o);
   const double e0 = sim.diagnostics().total_energy;
   double worst = 0.0;
   for (std::uint64_t s = 0; s < steps; s += 10) {
     sim.run(10);
     worst = std::max(worst, std::abs(sim.diagnostics().total_energy - e0) / e0);
   }
-  EXPECT_GT(sim.diagnostics().contacts_particle + 1, 0u);
+  return worst;
+}
+
+// Largest energy error during one elastic head-on collision of unequal spheres, enveloped over
+// several phases of the contact relative to the step grid (a single phase can be lucky).
+double collision_error_envelope(double dt_fraction) {
+  double worst = 0.0;
+  for (double offset : {0.0, 0.13e-6, 0.29e-6, 0.41e-6, 0.57e-6, 0.77e-6}) {
+    Scene s = empty_scene();
+    s.interactions = {normal_only(0.05, 1.0, true)};
+    s.particles = {sphere(0, Vec3(-40e-6 + offset, 0, 0), 12e-6, Vec3(0.02, 0, 0)),
+                   sphere(1, Vec3(40e-6, 0, 0), 18e-6, Vec3(-0.01, 0, 0))};
+    const double dt = dt_fraction * Simulation(s).critical_time_step();
+    worst = std::max(worst, max_energy_error(s, dt, static_cast<std::uint64_t>(0.006 / dt)));
+  }
   return worst;
 }
 
 TEST(Conservation, ElasticEnergyErrorBoundShrinksLikeDtSquared) {
-  Simulation probe(elastic_gas());
-  const double dt = 0.5 * probe.critical_time_step();
-  const double coarse = max_energy_error(dt, 100000);
-  const double fine = max_energy_error(dt / 2, 200000);
-  EXPECT_LT(coarse, 0.05);  // bounded over 1e5 steps, no drift
+  const double coarse = collision_error_envelope(0.5), fine = collision_error_envelope(0.25),
+               finer = collision_error_envelope(0.125);
   EXPECT_GT(coarse, 0.0);
-  const double ratio = coarse / fine;
-  EXPECT_GT(ratio, 3.0) << "coarse " << coarse << " fine " << fine;  // 4 for a second-order bound
-  EXPECT_LT(ratio, 5.5) << "coarse " << coarse << " fine " << fine;
+  EXPECT_LT(coarse, 0.01);
+  EXPECT_NEAR(coarse / fine, 4.0, 0.4) << coarse << " " << fine;  // second order: 1/4 per halving
+  EXPECT_NEAR(fine / finer, 4.0, 0.4) << fine << " " << finer;
+}
+
+TEST(Conservation, ElasticGasEnergyStaysBoundedOver1e5Steps) {
+  // 27 polydisperse spheres colliding chaotically (~10^4 collisions): the error stays at the
+  // level of a few collisions' O(dt^2) excursions and does not drift away.
+  const Scene s = elastic_gas();
+  const double dt = 0.5 * Simulation(s).critical_time_step();
+  EXPECT_LT(max_energy_error(s, dt, 100000), 0.01);
 }
 
 TEST(Conservation, ElasticGasReportsNoDissipation) {

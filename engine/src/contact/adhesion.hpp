@@ -28,7 +28,7 @@ struct AdhesionLaw {
   double reach() const { return gstar; }
 
   // Attractive magnitude, acting on i along +n (towards j).
-  double force(double gap, double r_eff) const {
+  [[gnu::always_inline]] double force(double gap, double r_eff) const {
     if (gap <= g0) return four_pi_gamma * r_eff;
     if (gap < gstar) return a6 * r_eff / (gap * gap);
     return 0.0;

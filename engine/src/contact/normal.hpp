@@ -24,9 +24,10 @@ struct NormalLaw {
       : k(m.stiffness), damping_factor(2.0 * damping_ratio(m.restitution) * std::sqrt(m.stiffness)),
         cutoff(m.tension_cutoff) {}
 
-  double damping(double m_eff) const { return damping_factor * std::sqrt(m_eff); }
+  [[gnu::always_inline]] double damping(double m_eff) const { return damping_factor * std::sqrt(m_eff); }
+  [[gnu::always_inline]] double damping_from_root(double sqrt_m_eff) const { return damping_factor * sqrt_m_eff; }
   // Repulsive magnitude F_N,rep for overlap delta > 0 and approach speed vn.
-  double force(double delta, double vn, double d) const {
+  [[gnu::always_inline]] double force(double delta, double vn, double d) const {
     const double fn = k * delta + d * vn;
     return cutoff ? std::max(0.0, fn) : fn;
   }

@@ -13,7 +13,7 @@ struct RollingParams {
 };
 
 // [14.1] M_i = -eta_R |F_N,rep| R_eff (w_i - w_j)_perp; M_j = -M_i.
-inline Vec3 viscous_rolling_moment(const RollingParams& p, const Vec3& n, const Vec3& dw, double fn_rep,
+[[gnu::always_inline]] inline Vec3 viscous_rolling_moment(const RollingParams& p, const Vec3& n, const Vec3& dw, double fn_rep,
                                    double r_eff) {
   const Vec3 perp = dw - n.dot(dw) * n;
   return -p.eta * fn_rep * r_eff * perp;
@@ -21,7 +21,7 @@ inline Vec3 viscous_rolling_moment(const RollingParams& p, const Vec3& n, const 
 
 // [5b] Spring with history on the rolling velocity v_R = r_roll (w_j - w_i) x n, force capped at
 // mu_R F_N,rep, moment M_i = r_roll (F_R x n); M_j = -M_i.
-inline Vec3 spring_rolling_moment(const RollingParams& p, SpringState s, const Vec3& n, const Vec3& dw,
+[[gnu::always_inline]] inline Vec3 spring_rolling_moment(const RollingParams& p, SpringState s, const Vec3& n, const Vec3& dw,
                                   double fn_rep, double r_roll, double d, double dt) {
   const Vec3 v_roll = -r_roll * dw.cross(n);
   const Vec3 f_roll = coulomb_spring(s, n, v_roll, p.k, d, p.mu * fn_rep, dt, p.always_increment);

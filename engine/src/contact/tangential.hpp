@@ -18,7 +18,7 @@ struct TangentialLaw {
 
   bool active() const { return mu > 0.0; }
   // vt: tangential relative velocity at the contact point; d_T = d_N (model.md section 4).
-  Vec3 force(SpringState s, const Vec3& n, const Vec3& vt, double fn_rep, double d, double dt) const {
+  [[gnu::always_inline]] Vec3 force(SpringState s, const Vec3& n, const Vec3& vt, double fn_rep, double d, double dt) const {
     return coulomb_spring(s, n, vt, k, d, mu * fn_rep, dt, always_increment);
   }
   double energy(const Vec3& xi) const { return 0.5 * k * xi.squaredNorm(); }

@@ -50,6 +50,9 @@ struct PairList {
   std::vector<std::uint32_t> start;
   std::vector<std::uint32_t> j;
   std::vector<std::uint8_t> image;
+  // Per-pair constants, computed at build so the hot loop needs no division or root for them.
+  std::vector<double> sqrt_m_eff;  // sqrt(m_i m_j / (m_i + m_j)) [kg^0.5], for the dashpot
+  std::vector<double> r_eff;       // R_i R_j / (R_i + R_j) [m]
   ContactHistory history;
   std::size_t size() const { return j.size(); }
 };

@@ -61,6 +61,11 @@ void CellGrid::build_pairs(const ParticleStore& p, const PeriodicBox& box, doubl
     auto& jl = js[tid];
     auto& il = imgs[tid];
     int neigh[27];
+    std::uint8_t neigh_image[27];  // image code of the cell as reached from i's cell
+    // With >= 3 cells along every periodic axis, the stencil cell fixes the nearest image;
+    // otherwise one cell stands for several images and each pair finds its own.
+    bool per_cell_image = true;
+    for (int a = 0; a < 3; ++a) per_cell_image = per_cell_image && (!box.periodic[a] || n_[a] >= 3);
     for (std::size_t i = i0; i < i1; ++i) {
       const int ci = cell_[i];
       if (ci < 0) continue;
@@ -70,19 +75,30 @@ void CellGrid::build_pairs(const ParticleStore& p, const PeriodicBox& box, doubl
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const int d[3] = {dx, dy, dz};
-            int q[3];
+            int q[3], code = 0;
             bool ok = true;
-            for (int a = 0; a < 3 && ok; ++a) {
+            for (int a = 0, mul = 1; a < 3 && ok; ++a, mul *= 3) {
               q[a] = c[a] + d[a];
+              int s = 0;  // a cell past the upper face is the lower cell shifted by +L
               if (q[a] < 0 || q[a] >= n_[a]) {
-                if (box.periodic[a]) q[a] = (q[a] + n_[a]) % n_[a];
-                else ok = false;
+                if (box.periodic[a]) {
+                  s = q[a] < 0 ? -1 : 1;
+                  q[a] = (q[a] + n_[a]) % n_[a];
+                } else {
+                  ok = false;
+                }
               }
+              code += (s + 1) * mul;
             }
-            if (ok) neigh[m++] = q[0] + n_[0] * (q[1] + n_[1] * q[2]);
+            if (ok) {
+              neigh_image[m] = static_cast<std::uint8_t>(code);
+              neigh[m++] = q[0] + n_[0] * (q[1] + n_[1] * q[2]);
+            }
           }
-      std::sort(neigh, neigh + m);  // periodic axes with < 3 cells repeat cells
-      m = static_cast<int>(std::unique(neigh, neigh + m) - neigh);
+      if (!per_cell_image) {  // periodic axes with < 3 cells repeat cells
+        std::sort(neigh, neigh + m);
+        m = static_cast<int>(std::unique(neigh, neigh + m) - neigh);
+      }
       const Vec3 xi = p.x[i];
       const double ri = p.radius[i];
       const std::size_t before = jl.size();
@@ -96,8 +112,8 @@ void CellGrid::build_pairs(const ParticleStore& p, const PeriodicBox& box, doubl
           const Index j = order_[s];
           if (!sorted && j <= i) continue;
           Vec3 d = p.x[j] - xi;
-          const std::uint8_t code = box.image_code(d);
-          d += box.shift[code];
+          const std::uint8_t code = per_cell_image ? neigh_image[q] : box.image_code(d);
+          if (code != PeriodicBox::kNoShift) d += box.shift[code];
           const double reach = ri + p.radius[j] + extra;
           if (d.squaredNorm() < reach * reach) {
             jl.push_back(j);
