@@ -5,8 +5,12 @@
 // particle-step (a particle-step is one particle advanced by one time step).
 //
 //   settle_bench [--particles 5000,20000] [--threads 1,2] [--steps 4000] [--gamma 0,1e-4] [--skin m]
+//                [--warmup STEPS] [--repeat R]
+// --warmup runs that many steps untimed first (e.g. to time the settled bed only); --repeat times
+// R blocks of --steps and reports the fastest and the median block (this machine is noisy).
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -53,6 +57,8 @@ int main(int argc, char** argv) {
   std::vector<double> gammas = {0.0, 1e-4};
   std::uint64_t steps = 4000;
   double skin = 0.0;
+  std::uint64_t warmup = 0;
+  int repeat = 1;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a], v = argv[a + 1];
     if (k == "--particles") sizes = parse_list<std::size_t>(v);
@@ -60,6 +66,8 @@ int main(int argc, char** argv) {
     else if (k == "--gamma") gammas = parse_list<double>(v);
     else if (k == "--steps") steps = std::stoull(v);
     else if (k == "--skin") skin = std::stod(v);
+    else if (k == "--warmup") warmup = std::stoull(v);
+    else if (k == "--repeat") repeat = std::stoi(v);
     else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
   std::printf("[\n");
@@ -71,18 +79,26 @@ int main(int argc, char** argv) {
         o.threads = t;
         o.skin = skin;
         recoat::Simulation sim(settling_scene(n, gamma, 1), o);
-        const auto t0 = std::chrono::steady_clock::now();
-        sim.run(steps);
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        sim.run(warmup);
+        std::vector<double> walls;
+        for (int r = 0; r < repeat; ++r) {
+          const auto t0 = std::chrono::steady_clock::now();
+          sim.run(steps);
+          walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        }
+        std::sort(walls.begin(), walls.end());
+        const double wall = walls.front(), median = walls[walls.size() / 2];
         const auto d = sim.diagnostics();
         const double ps = double(steps) * double(sim.particle_count());
         std::printf("%s  {\"scene\": \"settle\", \"particles\": %zu, \"surface_energy\": %g, \"threads\": %d, "
-                    "\"steps\": %llu, \"time_step\": %.4g, \"wall_time\": %.3f, \"particle_steps_per_second\": %.4g, "
-                    "\"ns_per_particle_step\": %.2f, \"neighbor_rebuilds\": %llu, \"coordination_number\": %.3f, "
+                    "\"warmup_steps\": %llu, \"steps\": %llu, \"repeat\": %d, \"time_step\": %.4g, \"wall_time\": %.3f, "
+                    "\"particle_steps_per_second\": %.4g, \"ns_per_particle_step\": %.2f, "
+                    "\"ns_per_particle_step_median\": %.2f, \"neighbor_rebuilds\": %llu, \"coordination_number\": %.3f, \"pairs_per_particle\": %.2f, "
                     "\"peak_relative_overlap\": %.4f}",
-                    first ? "" : ",\n", sim.particle_count(), gamma, t, static_cast<unsigned long long>(steps),
-                    sim.time_step(), wall, ps / wall, 1e9 * wall / ps,
-                    static_cast<unsigned long long>(d.neighbor_rebuilds), d.coordination_number,
+                    first ? "" : ",\n", sim.particle_count(), gamma, t, static_cast<unsigned long long>(warmup),
+                    static_cast<unsigned long long>(steps), repeat, sim.time_step(), wall, ps / wall, 1e9 * wall / ps,
+                    1e9 * median / ps, static_cast<unsigned long long>(d.neighbor_rebuilds), d.coordination_number,
+                    double(sim.neighbor_pairs().size()) / double(sim.particle_count()),
                     d.peak_relative_overlap);
         std::fflush(stdout);
         first = false;

@@ -2,6 +2,8 @@
 # third-party code (Eigen, GoogleTest) is not held to our warning level.
 add_library(recoat_flags INTERFACE)
 target_compile_options(recoat_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# sqrt() need not set errno: lets it compile to one instruction (NaN/Inf still propagate).
+target_compile_options(recoat_flags INTERFACE -fno-math-errno)
 # GCC 12 reports std::string concatenation as overlapping memcpy (GCC bug 105651).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(recoat_flags INTERFACE -Wno-restrict)

@@ -71,6 +71,10 @@ Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(
   const Diagnostics d0 = Simulation::Impl::diagnostics_now();
   energy0 = d0.total_energy;
   budget0 = energy0 - gravity_potential_min();
+  if (opt.diagnostics_interval) {
+    log.push_back(d0);
+    log.back().dissipated_work = 0.0;  // by definition at t = 0
+  }
 }
 
 void Simulation::Impl::rebuild() {
@@ -247,6 +251,7 @@ void Simulation::Impl::advance() {
   wall_work += 0.5 * (wall_power + power) * dt;
   wall_power = power;
   if (steps % opt.energy_check_interval == 0) check_kinetic_energy();
+  if (opt.diagnostics_interval && steps % opt.diagnostics_interval == 0) log.push_back(diagnostics_now());
 }
 
 void Simulation::Impl::check_kinetic_energy() {
@@ -329,6 +334,7 @@ double Simulation::critical_time_step() const { return impl_->dt_crit; }
 std::uint64_t Simulation::steps_done() const { return impl_->steps; }
 std::size_t Simulation::particle_count() const { return impl_->p.size(); }
 Diagnostics Simulation::diagnostics() const { return impl_->diagnostics_now(); }
+const std::vector<Diagnostics>& Simulation::diagnostics_log() const { return impl_->log; }
 const std::vector<RemovedParticle>& Simulation::removed() const { return impl_->removed; }
 std::size_t Simulation::wall_count() const { return impl_->walls.size(); }
 Wall Simulation::wall(std::size_t i) const { return impl_->walls.at(i).wall; }

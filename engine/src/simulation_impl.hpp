@@ -26,6 +26,7 @@ struct Simulation::Impl {
   bool need_rebuild = true;
   bool broken = false;  // a guard fired: the state is not trusted any more
   std::vector<RemovedParticle> removed;
+  std::vector<Diagnostics> log;
   detail::ForceTally tally;
   double peak_overlap = 0.0;
 

@@ -73,6 +73,21 @@ TEST(Conservation, ElasticGasReportsNoDissipation) {
   EXPECT_EQ(d.wall_work, 0.0);
 }
 
+TEST(Conservation, DiagnosticsLogRecordsEveryNSteps) {
+  SimulationOptions o;
+  o.diagnostics_interval = 500;
+  Simulation sim(elastic_gas(), o);
+  sim.run(2000);
+  const auto& log = sim.diagnostics_log();
+  ASSERT_EQ(log.size(), 5u);  // steps 0, 500, ..., 2000
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    EXPECT_EQ(log[k].step, 500 * k);
+    EXPECT_NEAR(log[k].total_energy, log[0].total_energy, 0.01 * log[0].total_energy);  // elastic gas
+    EXPECT_EQ(log[k].particles, 27u);
+  }
+  EXPECT_EQ(log.back().total_energy, sim.diagnostics().total_energy);
+}
+
 TEST(Conservation, LinearMomentumIsConservedWithEverySubModelOn) {
   Scene s;
   s.domain = periodic_box(120e-6, true, true, true);

@@ -92,6 +92,9 @@ struct SimulationOptions {
   double kinetic_energy_factor = 2.0;
   std::uint64_t energy_check_interval = 50;  // steps between kinetic-energy guard checks
   double rest_speed = 1e-4;  // [m/s] a particle slower than this counts as at rest
+  // Record Diagnostics every this many steps into Simulation::diagnostics_log() (0: never; the
+  // energy pass then runs only when diagnostics() is called).
+  std::uint64_t diagnostics_interval = 0;
 };
 
 }  // namespace recoat

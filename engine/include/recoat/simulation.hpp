@@ -68,6 +68,8 @@ class Simulation {
   std::size_t particle_count() const;
 
   Diagnostics diagnostics() const;  // computed on demand; advances no history
+  // Diagnostics recorded every options().diagnostics_interval steps (and at step 0).
+  const std::vector<Diagnostics>& diagnostics_log() const;
   ParticleSnapshot snapshot() const;
   const std::vector<RemovedParticle>& removed() const;
 

@@ -23,7 +23,8 @@ struct SpringState {
     // Rotate into the new tangent plane by projection, keeping the spring's length.
     xi -= n.dot(xi) * n;
     const double new2 = xi.squaredNorm();
-    if (new2 > 1e-28) xi *= std::sqrt(old2 / new2);
+    // Two independent roots instead of a division feeding a root: a shorter latency chain.
+    if (new2 > 1e-28) xi *= std::sqrt(old2) * (1.0 / std::sqrt(new2));
   }
   if (*s.stick || always_increment) xi += dt * vel;
   Vec3 force = -k * xi - damping * vel;
