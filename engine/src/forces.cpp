@@ -166,19 +166,23 @@ void ForceField::prepare(const PairList& pairs, std::size_t n) {
   const int nt = std::max(1, threads);
   first.assign(nt + 1, n);
   spill_end.assign(nt, n);
-  // Cost of particle i ~ kOwn + its pair count; pairs.start is the prefix sum of the latter.
-  constexpr std::size_t kOwn = 2;
-  const std::size_t total = (n ? pairs.start[n] : 0) + kOwn * n;
+  // Cost of particle i ~ kOwn + its pairs + kContact more for each pair in contact (known from
+  // the carried-over history; without history every pair counts alike).
+  constexpr double kOwn = 2.0, kContact = 4.0;
+  std::vector<double> cost(n + 1, 0.0);
+  const auto& touching = pairs.history.touching;
+  const bool known = pairs.history.tangential || pairs.history.rolling;
+  for (std::size_t i = 0; i < n; ++i) {
+    double c = kOwn + (pairs.start[i + 1] - pairs.start[i]);
+    if (known)
+      for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) c += kContact * touching[k];
+    cost[i + 1] = cost[i] + c;
+  }
   first[0] = 0;
   for (int t = 1; t < nt; ++t) {
-    const std::size_t target = total * t / nt;
-    std::size_t lo = first[t - 1], hi = n;
-    while (lo < hi) {  // first i with cost(0..i) >= target
-      const std::size_t mid = (lo + hi) / 2;
-      if (pairs.start[mid] + kOwn * mid < target) lo = mid + 1;
-      else hi = mid;
-    }
-    first[t] = lo;
+    const double target = cost[n] * t / nt;
+    first[t] = static_cast<std::size_t>(std::lower_bound(cost.begin() + first[t - 1], cost.end(), target) - cost.begin());
+    first[t] = std::min(first[t], n);
   }
   f_spill.resize(nt);
   t_spill.resize(nt);
@@ -196,8 +200,11 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
                                std::vector<WallState>& walls, double dt) {
   const std::size_t n = p.size();
   if (first.size() != static_cast<std::size_t>(threads) + 1 || first.back() != n) prepare(pairs, n);
-  std::vector<ForceTally> tallies(threads);
-  std::vector<std::vector<Vec3>> wall_force(threads, std::vector<Vec3>(walls.size(), Vec3::Zero()));
+  tallies_.assign(threads, ForceTally{});
+  wall_force_.resize(threads);
+  for (auto& wf : wall_force_) wf.assign(walls.size(), Vec3::Zero());
+  auto& tallies = tallies_;
+  auto& wall_force = wall_force_;
   int used = 1;
 
 #pragma omp parallel num_threads(threads)

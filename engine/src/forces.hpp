@@ -55,6 +55,8 @@ struct ForceField {
   std::vector<std::size_t> first, spill_end;
   std::vector<std::vector<Vec3>> f_spill, t_spill;
   void prepare(const PairList& pairs, std::size_t n);
+  std::vector<ForceTally> tallies_;             // per-thread scratch, reused every step
+  std::vector<std::vector<Vec3>> wall_force_;
 
   // Interaction forces and moments into p.f / p.t; advances contact history.
   ForceTally compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,

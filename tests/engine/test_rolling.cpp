@@ -22,7 +22,8 @@ struct Roller {
   double a;  // lever arm R - delta
 };
 
-Roller make_roller(const RollingModel& rolling, double v0, bool rolling_start) {
+Roller make_roller(const RollingModel& rolling, double v0, bool rolling_start,
+                   SlipHistory slip = SlipHistory::skip_after_slip, double dt_fraction = 0.1) {
   const double m = mass_of(kR), delta = m * kG / kK, a = kR - delta;
   Scene s;
   s.domain.lo = Vec3(0, -2e-4, -1e-4);
@@ -33,13 +34,14 @@ Roller make_roller(const RollingModel& rolling, double v0, bool rolling_start) {
   ContactLaw law = normal_only(kK, 0.4, true);
   law.tangential.friction = 0.4;
   law.rolling = rolling;
+  law.tangential.slip_history = slip;
   s.interactions = {law};
   s.walls.push_back(floor_plane(0.0));
   Particle p = sphere(0, Vec3(1e-4, 0, a), kR, Vec3(v0, 0, 0));
   if (rolling_start) p.angular_velocity = Vec3(0, v0 / a, 0);
   s.particles = {p};
   SimulationOptions o;
-  o.time_step = 0.2 * std::sqrt(m / kK) / 10;
+  o.time_step = 0.2 * std::sqrt(m / kK) * dt_fraction;
   return {Simulation(s, o), a};
 }
 
@@ -64,6 +66,32 @@ TEST(Rolling, SlidingSphereEndsRollingAtFiveSevenths) {
   EXPECT_NEAR(mean_speed(r.sim, 2000), expect, 1e-3 * expect);
   // Rolling without slip: v = w a.
   EXPECT_NEAR(r.sim.snapshot().angular_velocity[0].y() * r.a, expect, 2e-3 * expect);
+}
+
+// Friction force during the slip phase, as a fraction of mu m g, measured from the speed lost.
+double sliding_friction_ratio(SlipHistory slip, double dt_fraction) {
+  const double v0 = 0.01, mu_g = 0.4 * kG;
+  Roller r = make_roller({}, v0, false, slip, dt_fraction);
+  r.sim.run(static_cast<std::uint64_t>(3e-4 / r.sim.time_step()));  // sliding lasts ~0.7 ms
+  return (v0 - speed(r.sim)) / (mu_g * r.sim.time());
+}
+
+TEST(Rolling, CoulombSlidingAlwaysIncrementGivesMuMG) {
+  // While the contact point slips, the friction force is mu m g: v(t) = v0 - mu g t.
+  EXPECT_NEAR(sliding_friction_ratio(SlipHistory::always_increment, 1.0), 1.0, 1e-3);
+  EXPECT_NEAR(sliding_friction_ratio(SlipHistory::always_increment, 0.1), 1.0, 1e-3);
+}
+
+TEST(Rolling, CoulombSlidingWith4CRuleConvergesToMuMGAtFirstOrder) {
+  // 4C's rule skips the spring increment after a slip step, so the next trial force falls short
+  // of the cap by d_T * (change of v_t) and the contact alternates stick and slip: on a
+  // decelerating contact the friction is low by an amount proportional to dt (measured: 19 % at
+  // the default step, 2 % at a tenth of it).
+  const double coarse = 1.0 - sliding_friction_ratio(SlipHistory::skip_after_slip, 0.1);
+  const double fine = 1.0 - sliding_friction_ratio(SlipHistory::skip_after_slip, 0.025);
+  EXPECT_GT(coarse, 0.0);
+  EXPECT_LT(coarse, 0.03);
+  EXPECT_NEAR(coarse / fine, 4.0, 0.8);  // a 4x smaller step, 4x smaller shortfall
 }
 
 TEST(Rolling, ViscousLawDecaysAtPredictedRate) {
