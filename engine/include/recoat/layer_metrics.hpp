@@ -1,0 +1,73 @@
+#pragma once
+// Powder-layer quality metrics of Meier et al. (seed paper section 3.1, model.md section 12),
+// for any set of spheres: the surface profile z_int(x, y), the packing fraction fields
+// Phi_t(x, y) and Phi_t0(x, y), their means and standard deviations, sub-layer packing and blank
+// spots. The bed floor is z = floor_z; all lengths in metres.
+#include <cstdint>
+#include <vector>
+
+#include "recoat/vec.hpp"
+
+namespace recoat {
+
+struct LayerWindow {
+  double x0 = 1e-3, x1 = 4e-3;  // evaluation window [m]: the central 3 x 1 mm of the 5 x 1 mm bed
+  double y0 = 0.0, y1 = 1e-3;
+  // Period along y [m] of a bed periodic in y (0: not periodic). Spheres crossing the periodic
+  // boundary then count with their image.
+  double periodic_y = 0.0;
+};
+
+struct LayerMetricsOptions {
+  LayerWindow window;
+  double floor_z = 0.0;
+  double nominal_thickness = 150e-6;  // t0 [m]
+  // Vertical rays on a grid of this spacing (Delta_SR). The paper gives no value: d_min/8 =
+  // 2.5 um, the paper's voxel size, puts a ray within 1.8 um of every apex, so the highest ray
+  // on the smallest (10 um) sphere is within 0.2 um of its top.
+  double ray_spacing = 2.5e-6;
+  // z_int is the highest ray in each cell of this size (Delta_SR,int). The paper gives no value:
+  // 50 um = d_max,0 holds about one surface particle per cell, so z_int follows the tops of the
+  // surface particles rather than the gaps between them.
+  double profile_cell = 50e-6;
+  double bin_size = 100e-6;          // Delta_PF [m]
+  double sublayer_thickness = 50e-6; // d_max,0 [m]: sub-layers [0, d], [d, 2d], ...
+  double empty_bin_threshold = 0.01; // a bin with Phi_t below this is a blank spot
+};
+
+struct Field2D {
+  double x0 = 0, y0 = 0, dx = 0, dy = 0;  // origin of cell (0, 0) and cell size [m]
+  int nx = 0, ny = 0;
+  std::vector<double> value;  // nx * ny, x fastest: value[ix + nx * iy]
+  double mean() const;
+  double stddev() const;  // population standard deviation
+};
+
+struct Sublayer {
+  double z_min = 0, z_max = 0;  // above the floor [m]
+  double packing_fraction = 0;
+};
+
+struct LayerMetrics {
+  Field2D surface_profile;             // z_int [m] above the floor
+  Field2D packing_fraction;            // Phi_t
+  Field2D packing_fraction_nominal;    // Phi_t0
+  double layer_height = 0;             // t = mean z_int [m]
+  double layer_height_std = 0;         // std z_int [m]
+  double nominal_thickness = 0;        // t0 [m]
+  std::vector<Sublayer> sublayers;     // up to t0
+  double empty_bin_fraction = 0;
+  std::size_t particles_in_window = 0; // centres inside the window and below the floor + 2 t0
+};
+
+// The metrics for spheres at `centres` with `radii`.
+LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                           const LayerMetricsOptions& options);
+
+// Exact volume of a sphere inside an axis-aligned box (area of disc-rectangle slices in closed
+// form, integrated over z by Gauss-Legendre between the slices' breakpoints).
+double sphere_box_volume(const Vec3& centre, double radius, const Vec3& lo, const Vec3& hi);
+// The paper's voxel integration: voxels of edge `voxel` whose centres lie in sphere and box.
+double sphere_box_volume_voxels(const Vec3& centre, double radius, const Vec3& lo, const Vec3& hi, double voxel);
+
+}  // namespace recoat

@@ -1,0 +1,189 @@
+// Layer metrics (seed paper section 3.1) on configurations with known answers, and the exact
+// sphere-box volume against closed forms and against the paper's voxel integration.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "recoat/layer_metrics.hpp"
+
+namespace recoat {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double sphere_volume(double r) { return 4.0 / 3.0 * kPi * r * r * r; }
+double cap_volume(double r, double h) { return kPi * h * h * (3 * r - h) / 3; }  // cap of height h
+
+TEST(SphereBoxVolume, ClosedFormCases) {
+  const Vec3 c(1e-4, 2e-4, 3e-4);
+  const double r = 17e-6, big = 1.0;
+  const Vec3 all = Vec3::Constant(big);
+  EXPECT_NEAR(sphere_box_volume(c, r, c - all, c + all), sphere_volume(r), 1e-12 * sphere_volume(r));
+  // Halves, quarters and eighths by planes through the centre.
+  EXPECT_NEAR(sphere_box_volume(c, r, c - all, c + Vec3(0, big, big)), sphere_volume(r) / 2, 1e-8 * sphere_volume(r));
+  EXPECT_NEAR(sphere_box_volume(c, r, c - all, c + Vec3(0, 0, big)), sphere_volume(r) / 4, 1e-8 * sphere_volume(r));
+  EXPECT_NEAR(sphere_box_volume(c, r, c - all, c), sphere_volume(r) / 8, 1e-8 * sphere_volume(r));
+  // Caps, cut by a z plane (closed-form path) and by an x plane (slice integration path).
+  for (double h : {0.1 * r, 0.5 * r, 1.3 * r}) {
+    const double expect = cap_volume(r, h);
+    EXPECT_NEAR(sphere_box_volume(c, r, c + Vec3(-big, -big, r - h), c + all), expect, 1e-8 * sphere_volume(r));
+    EXPECT_NEAR(sphere_box_volume(c, r, c + Vec3(r - h, -big, -big), c + all), expect, 1e-8 * sphere_volume(r));
+  }
+  EXPECT_NEAR(sphere_box_volume(c, r, c + Vec3(r, -big, -big), c + all), 0.0, 1e-12 * sphere_volume(r));
+}
+
+TEST(SphereBoxVolume, PiecesOfAPartitionAddUpToTheSphere) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double r = 10e-6 + 12e-6 * (u(rng) + 1) / 2;
+    const Vec3 c(u(rng) * 5e-6, u(rng) * 5e-6, u(rng) * 5e-6);
+    const double cut[3] = {u(rng) * r, u(rng) * r, u(rng) * r};
+    double sum = 0;
+    for (int q = 0; q < 8; ++q) {  // the 8 boxes around an arbitrary inner corner
+      Vec3 lo, hi;
+      for (int a = 0; a < 3; ++a) {
+        const bool upper = (q >> a) & 1;
+        lo[a] = upper ? cut[a] : -1.0;
+        hi[a] = upper ? 1.0 : cut[a];
+      }
+      sum += sphere_box_volume(c, r, lo, hi);
+    }
+    EXPECT_NEAR(sum, sphere_volume(r), 1e-8 * sphere_volume(r)) << "trial " << trial;
+  }
+}
+
+TEST(SphereBoxVolume, VoxelIntegrationConvergesToTheExactVolume) {
+  // Spheres of the paper's sizes cut by 100 um bin walls and a layer top.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const double r = 10e-6 + 12e-6 * u(rng);
+    const Vec3 c(100e-6 + (u(rng) - 0.5) * 2 * r, 100e-6 + (u(rng) - 0.5) * 2 * r, 130e-6 + (u(rng) - 0.5) * 2 * r);
+    const Vec3 lo(0, 0, 0), hi(100e-6, 100e-6, 140e-6);
+    const double exact = sphere_box_volume(c, r, lo, hi);
+    EXPECT_NEAR(sphere_box_volume_voxels(c, r, lo, hi, 2.5e-6), exact, 0.03 * sphere_volume(r)) << trial;
+    EXPECT_NEAR(sphere_box_volume_voxels(c, r, lo, hi, 2.5e-6 / 4), exact, 1e-3 * sphere_volume(r)) << trial;
+  }
+}
+
+// Packing fraction of one 100 x 100 x 150 um bin column of a jittered random pack, by the exact
+// volume and by voxel integration of the given voxel size.
+std::pair<double, double> bin_packing(double voxel_size) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Vec3 lo(0, 0, 0), hi(100e-6, 100e-6, 150e-6);
+  double exact = 0, voxel = 0;
+  for (int k = 0; k < 5; ++k)
+    for (int j = -1; j < 4; ++j)
+      for (int i = -1; i < 4; ++i) {
+        const double r = 10e-6 + 12e-6 * u(rng);
+        const double slack = 45e-6 / 2 - r;
+        const Vec3 c(i * 45e-6 + 22.5e-6 + slack * (u(rng) - 0.5), j * 45e-6 + 22.5e-6 + slack * (u(rng) - 0.5),
+                     k * 45e-6 + 22.5e-6 + slack * (u(rng) - 0.5));
+        exact += sphere_box_volume(c, r, lo, hi);
+        voxel += sphere_box_volume_voxels(c, r, lo, hi, voxel_size);
+      }
+  const double bin = 100e-6 * 100e-6 * 150e-6;
+  return {exact / bin, voxel / bin};
+}
+
+TEST(SphereBoxVolume, VoxelBinPackingAgreesWithExact) {
+  // The paper's voxels (Delta_V = d_min/8 = 2.5 um): within 0.1 percentage points (measured 0.06,
+  // i.e. 0.3 % relative); half that voxel size: within 0.1 % relative.
+  const auto [exact, paper] = bin_packing(2.5e-6);
+  EXPECT_GT(exact, 0.15);  // the column is filled, not empty
+  EXPECT_NEAR(paper, exact, 1e-3);
+  const auto [exact2, half] = bin_packing(1.25e-6);
+  EXPECT_NEAR(half / exact2, 1.0, 1e-3);
+}
+
+LayerMetricsOptions small_window() {
+  LayerMetricsOptions o;
+  o.window = {0.0, 400e-6, 0.0, 200e-6, 0.0};
+  o.nominal_thickness = 150e-6;
+  return o;
+}
+
+TEST(LayerMetrics, SimpleCubicLatticeGivesPiOverSix) {
+  // Spheres of d = 50 um on a simple cubic lattice, three layers, resting on the floor.
+  const double d = 50e-6, r = d / 2;
+  std::vector<Vec3> c;
+  std::vector<double> rad;
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 8; ++i) {
+        c.emplace_back(r + i * d, r + j * d, r + k * d);
+        rad.push_back(r);
+      }
+  const LayerMetricsOptions o = small_window();
+  const LayerMetrics m = measure_layer(c, rad, o);
+  // The nearest rays pass (Delta_SR/2, Delta_SR/2) off each apex.
+  const double half = o.ray_spacing / 2;
+  const double t = 3 * d - (r - std::sqrt(r * r - 2 * half * half));
+  EXPECT_NEAR(m.layer_height, t, 1e-12);
+  EXPECT_NEAR(m.layer_height_std, 0.0, 1e-12);
+  EXPECT_EQ(m.surface_profile.nx, 8);
+  EXPECT_EQ(m.packing_fraction.nx, 4);
+  EXPECT_NEAR(m.packing_fraction_nominal.mean(), kPi / 6, 1e-8);
+  EXPECT_NEAR(m.packing_fraction_nominal.stddev(), 0.0, 1e-8);
+  // Over t slightly below 3d, the missing sliver of the top caps is removed from the volume.
+  const double top_cap = cap_volume(r, 3 * d - t);
+  const double expect_t = (96 * sphere_volume(r) - 32 * top_cap) / (t * 400e-6 * 200e-6);
+  EXPECT_NEAR(m.packing_fraction.mean(), expect_t, 1e-8);
+  EXPECT_NEAR(m.packing_fraction.stddev(), 0.0, 1e-8);
+  ASSERT_EQ(m.sublayers.size(), 3u);
+  for (const auto& s : m.sublayers) EXPECT_NEAR(s.packing_fraction, kPi / 6, 1e-8);
+  EXPECT_EQ(m.empty_bin_fraction, 0.0);
+  EXPECT_EQ(m.particles_in_window, 96u);
+}
+
+TEST(LayerMetrics, EmptyBed) {
+  const LayerMetrics m = measure_layer({}, {}, small_window());
+  EXPECT_EQ(m.layer_height, 0.0);
+  EXPECT_EQ(m.layer_height_std, 0.0);
+  EXPECT_EQ(m.packing_fraction.mean(), 0.0);
+  EXPECT_EQ(m.empty_bin_fraction, 1.0);
+}
+
+TEST(LayerMetrics, SingleSphereAndSphereOnBinCorner) {
+  const LayerMetricsOptions o = small_window();
+  const double r = 20e-6;
+  {
+    const LayerMetrics m = measure_layer({Vec3(150e-6, 50e-6, r)}, {r}, o);
+    const double phi0 = sphere_volume(r) / (150e-6 * 100e-6 * 100e-6);
+    EXPECT_NEAR(m.packing_fraction_nominal.value[1], phi0, 1e-9);
+    EXPECT_NEAR(m.packing_fraction_nominal.mean(), phi0 / 8, 1e-9);
+    EXPECT_NEAR(m.empty_bin_fraction, 7.0 / 8, 1e-12);  // one of the 4 x 2 bins holds it
+    double top = 0;
+    for (double z : m.surface_profile.value) top = std::max(top, z);
+    EXPECT_NEAR(top, 2 * r, 0.2e-6);
+  }
+  {  // centred on the corner shared by bins (1,0), (2,0), (1,1), (2,1): a quarter in each
+    const LayerMetrics m = measure_layer({Vec3(200e-6, 100e-6, 50e-6)}, {r}, o);
+    const double quarter = sphere_volume(r) / 4 / (150e-6 * 100e-6 * 100e-6);
+    for (int k : {1, 2, 5, 6}) EXPECT_NEAR(m.packing_fraction_nominal.value[k], quarter, 1e-9) << k;
+  }
+}
+
+TEST(LayerMetrics, PeriodicImageAcrossY) {
+  LayerMetricsOptions o = small_window();
+  o.window.periodic_y = 200e-6;
+  const double r = 20e-6;
+  const LayerMetrics m = measure_layer({Vec3(150e-6, 195e-6, r)}, {r}, o);
+  double total = 0;
+  for (double phi : m.packing_fraction_nominal.value) total += phi * 150e-6 * 100e-6 * 100e-6;
+  EXPECT_NEAR(total, sphere_volume(r), 1e-8 * sphere_volume(r));
+  EXPECT_GT(m.packing_fraction_nominal.value[1], 0.0);  // bin (1, 0) receives the image
+}
+
+TEST(LayerMetrics, WindowMustHoldWholeBins) {
+  LayerMetricsOptions o = small_window();
+  o.bin_size = 130e-6;
+  EXPECT_THROW(measure_layer({}, {}, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace recoat
