@@ -6,6 +6,7 @@ add_library(recoat_engine
   src/neighbors/neighbor_search.cpp
   src/metrics/layer_metrics.cpp
   src/metrics/sphere_box.cpp
+  src/recoating.cpp
 )
 add_library(recoat::engine ALIAS recoat_engine)
 target_include_directories(recoat_engine PUBLIC include PRIVATE src)

@@ -83,12 +83,14 @@ struct SimulationOptions {
   double skin = 0.0;
   bool sort_particles = true;  // re-order particle storage along the cell grid on rebuild
   // Stability guards. A run stops with UnstableRun when a relative overlap delta/min(R_i,R_j)
-  // exceeds max_relative_overlap (default 0.25, not 0.10: free-fall settling of the paper's soft
-  // contacts, k_N = 0.05 N/m, peaks at 12-14 % from a drop of five layers, and the peak grows with
-  // the square root of the drop height; a runaway passes any such limit within a few steps), on any NaN/Inf, or when the kinetic energy exceeds
+  // exceeds max_relative_overlap, on any NaN/Inf, or when the kinetic energy exceeds
   // kinetic_energy_factor times the energy that could have been supplied (initial energy +
   // gravity potential available in the domain + wall work + adhesive energy released).
-  double max_relative_overlap = 0.25;
+  // The overlap default is 1.0 (the smaller sphere's centre reaches the other's surface), not
+  // 0.10: with the paper's soft contacts (k_N = 0.05 N/m) free-fall settling of ten layers peaks
+  // at 16-20 % and particles jammed under a rigid blade at 10 mm/s at 46 %, without instability;
+  // a numerical runaway passes any such limit within a few steps and creates energy.
+  double max_relative_overlap = 1.0;
   double kinetic_energy_factor = 2.0;
   std::uint64_t energy_check_interval = 50;  // steps between kinetic-energy guard checks
   double rest_speed = 1e-4;  // [m/s] a particle slower than this counts as at rest

@@ -1,0 +1,101 @@
+#pragma once
+// The recoating process of the seed paper (section 3; model.md section 12) built from engine
+// pieces: particles of sampled sizes on a grid above the reservoir piston settle under gravity;
+// the piston rises by a dose; a rigid rectangular blade crosses the bed at constant speed; the
+// layer settles; the layer metrics are measured in the central window.
+//
+// Geometry (x is the recoating direction, z the build-platform normal, y periodic):
+//
+//   blade ->  |##|                                                    z = blade_gap (lower edge)
+//   ---------+  +-------------------------------------------+  +---- z = 0: bed wall top edges
+//   reservoir|  |            powder bed, floor z = -t0      |  |  overflow pit
+//   piston   |  |                                           |  |
+//   x: [-reservoir_length - w, -w]  [-w, 0]  [0, bed_length]  [bed_length, bed_length + w]
+//
+// All lengths in metres, speeds in m/s, times in s.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "recoat/layer_metrics.hpp"
+#include "recoat/powder.hpp"
+#include "recoat/simulation.hpp"
+
+namespace recoat {
+
+// The paper's reference interaction (seed paper section 2; model.md section 9): k_N = 0.05 N/m,
+// e = 0.4, mu = 0.4, gamma_0 = 1e-4 J/m^2, A = 40e-20 J, c_FPO = 0.01, tension cut-off on. The
+// papers' rolling law and coefficient are unknown (model.md Q1): no rolling resistance.
+ContactLaw paper_reference_law();
+
+struct RecoatingSpec {
+  // Powder
+  SizeDistribution size_distribution;  // model.md section 9, fit A
+  std::uint64_t seed = 1;              // size-distribution and placement seed
+  Material material;                   // Ti-6Al-4V, 4430 kg/m^3
+  std::size_t particles = 21000;       // particles placed in the reservoir
+  // Interaction classes (model.md sections 3-6, 8); unset wall classes copy particle_particle.
+  ContactLaw particle_particle = paper_reference_law();
+  std::optional<ContactLaw> particle_substrate;  // bed floor and walls, reservoir walls and piston
+  std::optional<ContactLaw> particle_blade;
+  // Geometry
+  double bed_length = 5e-3;
+  double bed_width = 1e-3;            // the periodic y extent
+  double nominal_thickness = 150e-6;  // t0 = 3 d_max,0
+  double blade_gap = 10e-6;           // d_min / 2 above the bed wall edges
+  double reservoir_length = 5e-3;
+  double wall_thickness = 100e-6;     // the bed walls between reservoir, bed and overflow
+  double blade_thickness = 200e-6;
+  double blade_height = 1e-3;
+  double overflow_length = 1e-3;
+  // Process
+  double dose = 0.0;         // piston rise [m]; 0 selects the volume of one layer times 1.5
+  double piston_speed = 5e-3;
+  double blade_speed = 10e-3;  // V_B
+  double blade_travel_past_bed = 0.5e-3;  // blade stops this far beyond the right bed wall
+  // Settling ends when the root-mean-square particle speed is below settle_speed, or after
+  // max_settle_time (then flagged in the result).
+  double settle_speed = 2e-3;
+  double max_settle_time = 0.2;
+  // Measurement window along x, from the bed's left edge (x = 0); window_x1 <= window_x0
+  // selects the central 60 % of the bed (1..4 mm of 5 mm). y spans the bed width. metrics gives
+  // the resolutions; its window, floor (z = -t0) and t0 are set from this spec.
+  double window_x0 = 0.0, window_x1 = 0.0;
+  LayerMetricsOptions metrics;
+  SimulationOptions options;
+};
+
+struct RecoatingStage {
+  std::string name;   // "settle", "dose", "settle_dose", "spread", "settle_layer"
+  double fraction;    // 0..1 within the stage
+  std::size_t index;  // 0..stage_count-1
+  std::size_t count;
+};
+// Return false to cancel (the run then throws Cancelled).
+using RecoatingProgress = std::function<bool(const RecoatingStage&)>;
+
+struct RecoatingResult {
+  LayerMetrics metrics;
+  double reservoir_packing_fraction = 0.0;  // bulk, after the first settle
+  std::size_t particles_total = 0, particles_in_layer = 0, particles_overflow = 0, particles_lost = 0;
+  std::uint64_t steps = 0;
+  double time_step = 0.0, simulated_time = 0.0;
+  double peak_overlap = 0.0;  // largest relative overlap of the run
+  std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
+  ParticleSnapshot final_particles;
+};
+
+// The paper's stiffness for surface energy gamma: 0.05 N/m * max(1, gamma / 1e-4 J/m^2), which
+// keeps the adhesive penetration 4 pi gamma / k_N at 2.5 % (model.md section 3).
+double paper_stiffness(double surface_energy);
+
+// Lists the spec's invalid fields (empty when valid).
+std::vector<FieldError> validate(const RecoatingSpec& spec);
+// The scene at the start of the process (particles on their grid above the piston).
+Scene recoating_scene(const RecoatingSpec& spec);
+// Runs the whole process. Throws InvalidScene, UnstableRun or Cancelled.
+RecoatingResult run_recoating(const RecoatingSpec& spec, const RecoatingProgress& progress = {});
+
+}  // namespace recoat

@@ -1,0 +1,84 @@
+// The recoating process end to end on a bed small enough for CI (1 x 0.3 mm, t0 = 100 um), with
+// the paper's reference powder (gamma_0) and blade speed (10 mm/s).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "recoat/recoating.hpp"
+
+namespace recoat {
+namespace {
+
+RecoatingSpec small_bed() {
+  RecoatingSpec s;
+  s.bed_length = 1e-3;
+  s.reservoir_length = 1e-3;
+  s.bed_width = 0.3e-3;
+  s.nominal_thickness = 100e-6;
+  s.overflow_length = 0.5e-3;
+  s.particles = 1300;
+  s.window_x0 = 0.2e-3;
+  s.window_x1 = 0.8e-3;
+  return s;
+}
+
+TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
+  const RecoatingSpec spec = small_bed();
+  std::vector<RecoatingStage> seen;
+  const RecoatingResult a = run_recoating(spec, [&](const RecoatingStage& st) {
+    seen.push_back(st);
+    return true;
+  });
+  const LayerMetrics& m = a.metrics;
+  EXPECT_GT(m.packing_fraction.mean(), 0.0);
+  EXPECT_LT(m.packing_fraction.mean(), 0.74);  // below the densest sphere packing
+  EXPECT_GT(m.layer_height, 0.0);
+  EXPECT_LE(m.layer_height, spec.nominal_thickness + spec.blade_gap);
+  EXPECT_GT(m.layer_height, 0.5 * spec.nominal_thickness);  // a layer was spread, not a trace
+  EXPECT_GT(a.reservoir_packing_fraction, 0.4);
+  EXPECT_LT(a.reservoir_packing_fraction, 0.74);
+  EXPECT_EQ(a.particles_lost, 0u);
+  EXPECT_EQ(a.particles_total, 1300u);
+  EXPECT_GT(a.particles_in_layer, 100u);
+  EXPECT_EQ(a.final_particles.size() + a.particles_overflow, a.particles_total);
+  // Every stage ran to completion, in order.
+  std::vector<std::string> finished;
+  for (const auto& st : seen)
+    if (st.fraction == 1.0 && (finished.empty() || finished.back() != st.name)) finished.push_back(st.name);
+  EXPECT_EQ(finished, (std::vector<std::string>{"settle", "dose", "settle_dose", "spread", "settle_layer"}));
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end(), [](auto& x, auto& y) { return x.index < y.index; }));
+
+  // The same spec again gives identical metrics.
+  const RecoatingResult b = run_recoating(spec);
+  EXPECT_EQ(b.metrics.packing_fraction.value, m.packing_fraction.value);
+  EXPECT_EQ(b.metrics.surface_profile.value, m.surface_profile.value);
+  EXPECT_EQ(b.particles_overflow, a.particles_overflow);
+}
+
+TEST(Recoating, BadSpecNamesEachField) {
+  RecoatingSpec s = small_bed();
+  s.bed_length = -1;
+  s.blade_speed = 0;
+  s.particles = 0;
+  const auto errors = validate(s);
+  std::vector<std::string> fields;
+  for (const auto& e : errors) fields.push_back(e.field);
+  for (const char* f : {"bed_length", "blade_speed", "particles"})
+    EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << f;
+  EXPECT_THROW(run_recoating(s), InvalidScene);
+}
+
+TEST(Recoating, CancelStopsPromptly) {
+  int calls = 0;
+  EXPECT_THROW(run_recoating(small_bed(), [&](const RecoatingStage&) { return ++calls < 3; }), Cancelled);
+  EXPECT_EQ(calls, 3);
+}
+
+TEST(Recoating, StiffnessScalesWithSurfaceEnergy) {
+  EXPECT_DOUBLE_EQ(paper_stiffness(0.0), 0.05);
+  EXPECT_DOUBLE_EQ(paper_stiffness(1e-4), 0.05);
+  EXPECT_DOUBLE_EQ(paper_stiffness(4e-4), 0.2);  // the paper's 4 gamma_0 case
+}
+
+}  // namespace
+}  // namespace recoat
