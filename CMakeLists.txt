@@ -21,6 +21,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_subdirectory(engine)
+add_subdirectory(spec)
+add_subdirectory(runner)
 if(RECOAT_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

@@ -11,6 +11,7 @@ pkgs=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   libsqlite3-dev           # job records of the server
+  python3                  # test helpers
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -20,3 +20,11 @@ target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GT
 # threads ask for their count explicitly), and no spin-waiting at barriers.
 gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
+add_executable(recoat_spec_tests spec/test_spec_json.cpp)
+target_link_libraries(recoat_spec_tests PRIVATE recoat::spec recoat_flags GTest::gtest_main)
+gtest_discover_tests(recoat_spec_tests PROPERTIES LABELS spec TIMEOUT 60)
+
+add_test(NAME runner.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_runner.sh $<TARGET_FILE:recoat>
+         ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(runner.cli PROPERTIES LABELS runner TIMEOUT 120)

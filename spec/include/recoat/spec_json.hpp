@@ -1,0 +1,26 @@
+#pragma once
+// JSON <-> engine: a recoating spec (schemas/recoating-spec.schema.json) into a RecoatingSpec,
+// with every bad field reported by JSON path, value and allowed range; results into the
+// metrics document (schemas/metrics.schema.json). Shared by the local runner and the server.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "recoat/recoating.hpp"
+
+namespace recoat {
+
+// Throws InvalidScene listing every problem (paths such as "contact.surface_energy").
+RecoatingSpec parse_recoating_spec(const nlohmann::json& spec);
+// Parses text first; a syntax error is reported as field "(document)" with the position.
+RecoatingSpec parse_recoating_spec_text(const std::string& text);
+
+struct RunInfo {
+  double wall_time = 0.0;  // [s]
+  int threads = 0;
+};
+nlohmann::json metrics_json(const RecoatingResult& result, const RunInfo& run);
+nlohmann::json layer_metrics_json(const LayerMetrics& m);  // the layer part alone (recoat analyze)
+nlohmann::json errors_json(const std::vector<FieldError>& errors);
+
+}  // namespace recoat

@@ -1,0 +1,278 @@
+#include "recoat/spec_json.hpp"
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace recoat {
+namespace {
+
+using nlohmann::json;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string show(const json& v) {
+  std::string s = v.dump();
+  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+}
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+// Reads one JSON object, remembering which keys were used so that unknown ones (typos) are
+// reported, and checking each value's type and range against the field's declaration.
+class Reader {
+ public:
+  Reader(const json* j, std::string path, std::vector<FieldError>& errors)
+      : j_(j), path_(std::move(path)), errors_(errors) {
+    if (j_ && !j_->is_object()) {
+      errors_.push_back({path_.empty() ? "(document)" : path_, show(*j_), "an object"});
+      j_ = nullptr;
+    }
+  }
+  std::string at(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  // A number in [lo, hi] (open ends when lo_open/hi_open); missing or null gives def.
+  double number(const char* key, double def, double lo, double hi, bool lo_open = false, bool hi_open = false,
+                const char* unit = "") {
+    const json* v = get(key);
+    if (!v || v->is_null()) return def;
+    if (!v->is_number()) return bad(key, *v, "a number"), def;
+    const double x = v->get<double>();
+    const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+    if (!ok) {
+      std::string range = (lo_open ? "(" : "[") + num(lo) + ", " + (hi == kInf ? "inf" : num(hi)) + (hi_open ? ")" : "]");
+      if (*unit) range += std::string(" ") + unit;
+      bad(key, *v, range);
+    }
+    return x;
+  }
+  std::optional<double> optional_number(const char* key, double lo, double hi, bool lo_open, const char* unit) {
+    const json* v = get(key);
+    if (!v || v->is_null()) return std::nullopt;
+    return number(key, 0.0, lo, hi, lo_open, false, unit);
+  }
+  bool boolean(const char* key, bool def) {
+    const json* v = get(key);
+    if (!v || v->is_null()) return def;
+    if (!v->is_boolean()) return bad(key, *v, "true or false"), def;
+    return v->get<bool>();
+  }
+  std::uint64_t integer(const char* key, std::uint64_t def, std::uint64_t lo, std::uint64_t hi) {
+    const json* v = get(key);
+    if (!v || v->is_null()) return def;
+    if (!v->is_number_integer() || (v->is_number_integer() && v->get<std::int64_t>() < 0) ||
+        v->get<std::uint64_t>() < lo || v->get<std::uint64_t>() > hi)
+      return bad(key, *v, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"), def;
+    return v->get<std::uint64_t>();
+  }
+  std::string choice(const char* key, const std::string& def, const std::vector<std::string>& allowed) {
+    const json* v = get(key);
+    if (!v || v->is_null()) return def;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + ("\"" + a + "\"");
+    if (!v->is_string()) return bad(key, *v, "one of " + list), def;
+    const auto s = v->get<std::string>();
+    for (const auto& a : allowed)
+      if (s == a) return s;
+    bad(key, *v, "one of " + list);
+    return def;
+  }
+  Reader object(const char* key) { return Reader(get(key), at(key), errors_); }
+
+  // Unknown keys are errors: a misspelt field must not silently fall back to its default.
+  void finish() {
+    if (!j_) return;
+    for (auto it = j_->begin(); it != j_->end(); ++it)
+      if (!used_.count(it.key())) {
+        std::string known;
+        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+        errors_.push_back({at(it.key().c_str()), show(it.value()), "an unknown field (known here: " + known + ")"});
+      }
+  }
+  // Declares keys read elsewhere so finish() does not flag them.
+  void declare(const char* key) { used_.insert(key); }
+
+ private:
+  const json* get(const char* key) {
+    used_.insert(key);
+    if (!j_ || !j_->contains(key)) return nullptr;
+    return &(*j_)[key];
+  }
+  void bad(const char* key, const json& v, const std::string& allowed) { errors_.push_back({at(key), show(v), allowed}); }
+
+  const json* j_;
+  std::string path_;
+  std::vector<FieldError>& errors_;
+  std::set<std::string> used_;
+};
+
+// One interaction class. `base` supplies the defaults (the particle-particle values for walls).
+ContactLaw read_law(Reader& r, const ContactLaw& base, bool stiffness_from_gamma) {
+  ContactLaw law = base;
+  law.adhesion.surface_energy = r.number("surface_energy", base.adhesion.surface_energy, 0, 1, false, false, "J/m^2");
+  law.adhesion.hamaker = r.number("hamaker", base.adhesion.hamaker, 0, 1e-15, true, false, "J");
+  law.adhesion.cutoff_force_fraction =
+      r.number("cutoff_force_fraction", base.adhesion.cutoff_force_fraction, 0, 1, true, true);
+  const auto k = r.optional_number("stiffness", 0, 1e9, true, "N/m");
+  law.normal.stiffness = k ? *k : (stiffness_from_gamma ? paper_stiffness(law.adhesion.surface_energy) : base.normal.stiffness);
+  law.normal.restitution = r.number("restitution", base.normal.restitution, 0, 1);
+  law.normal.tension_cutoff = r.boolean("tension_cutoff", base.normal.tension_cutoff);
+  law.tangential.friction = r.number("friction", base.tangential.friction, 0, 10);
+  law.tangential.stiffness_ratio = r.number("tangential_stiffness_ratio", base.tangential.stiffness_ratio, 0, 10, true);
+  const std::string slip = r.choice("slip_history",
+                                    base.tangential.slip_history == SlipHistory::always_increment ? "always_increment"
+                                                                                                  : "skip_after_slip",
+                                    {"skip_after_slip", "always_increment"});
+  law.tangential.slip_history = slip == "always_increment" ? SlipHistory::always_increment : SlipHistory::skip_after_slip;
+  Reader roll = r.object("rolling");
+  const std::string kind = roll.choice("law",
+                                       base.rolling.law == RollingLaw::viscous  ? "viscous"
+                                       : base.rolling.law == RollingLaw::spring ? "spring"
+                                                                                : "none",
+                                       {"none", "viscous", "spring"});
+  law.rolling.law = kind == "viscous" ? RollingLaw::viscous : kind == "spring" ? RollingLaw::spring : RollingLaw::none;
+  law.rolling.viscous_coefficient = roll.number("viscous_coefficient", base.rolling.viscous_coefficient, 0, 1, false, false, "s");
+  law.rolling.friction = roll.number("friction", base.rolling.friction, 0, 10);
+  law.rolling.stiffness_ratio = roll.number("stiffness_ratio", base.rolling.stiffness_ratio, 0, 10, true);
+  roll.finish();
+  return law;
+}
+
+}  // namespace
+
+RecoatingSpec parse_recoating_spec(const json& j) {
+  std::vector<FieldError> errors;
+  RecoatingSpec s;
+  Reader root(&j, "", errors);
+  root.choice("kind", "recoating", {"recoating"});  // "packing" and "custom" are still to come
+  root.integer("version", 1, 1, 1);
+
+  Reader powder = root.object("powder");
+  s.material.density = powder.number("density", 4430, 0, 1e5, true, false, "kg/m^3");
+  s.particles = powder.integer("particles", s.particles, 1, 5'000'000);
+  s.seed = powder.integer("seed", s.seed, 0, std::numeric_limits<std::uint64_t>::max());
+  Reader psd = powder.object("size_distribution");
+  s.size_distribution.median_diameter = psd.number("median_diameter", 34e-6, 0, 1e-2, true, false, "m");
+  s.size_distribution.sigma = psd.number("sigma", 0.3076, 0, 3);
+  s.size_distribution.min_diameter = psd.number("min_diameter", 20e-6, 0, 1e-2, true, false, "m");
+  s.size_distribution.max_diameter = psd.number("max_diameter", 44e-6, 0, 1e-2, true, false, "m");
+  s.size_distribution.clamp = psd.choice("truncation", "reject", {"reject", "clamp"}) == "clamp";
+  psd.finish();
+  powder.finish();
+
+  // k_N follows the particle surface energy unless given (model.md section 3); walls share it.
+  Reader contact = root.object("contact");
+  s.particle_particle = read_law(contact, paper_reference_law(), true);
+  contact.finish();
+  Reader substrate = root.object("substrate");
+  s.particle_substrate = read_law(substrate, s.particle_particle, false);
+  substrate.finish();
+  Reader blade = root.object("blade");
+  s.blade_speed = blade.number("speed", s.blade_speed, 0, 10, true, false, "m/s");
+  s.blade_gap = blade.number("gap", s.blade_gap, 0, 1e-2, false, false, "m");
+  s.blade_thickness = blade.number("thickness", s.blade_thickness, 0, 1e-1, true, false, "m");
+  s.blade_height = blade.number("height", s.blade_height, 0, 1e-1, true, false, "m");
+  s.particle_blade = read_law(blade, s.particle_particle, false);  // the law's keys sit beside speed etc.
+  blade.finish();
+
+  Reader bed = root.object("bed");
+  s.bed_length = bed.number("length", s.bed_length, 0, 0.1, true, false, "m");
+  s.bed_width = bed.number("width", s.bed_width, 0, 0.1, true, false, "m");
+  s.nominal_thickness = bed.number("nominal_thickness", s.nominal_thickness, 0, 1e-2, true, false, "m");
+  s.reservoir_length = bed.number("reservoir_length", s.reservoir_length, 0, 0.1, true, false, "m");
+  s.wall_thickness = bed.number("wall_thickness", s.wall_thickness, 0, 1e-2, true, false, "m");
+  s.overflow_length = bed.number("overflow_length", s.overflow_length, 0, 0.1, true, false, "m");
+  bed.finish();
+
+  Reader proc = root.object("process");
+  s.dose = proc.number("dose", s.dose, 0, 0.1, false, false, "m (0: automatic)");
+  s.piston_speed = proc.number("piston_speed", s.piston_speed, 0, 10, true, false, "m/s");
+  s.blade_travel_past_bed = proc.number("blade_travel_past_bed", s.blade_travel_past_bed, 0, 0.1, false, false, "m");
+  s.settle_speed = proc.number("settle_speed", s.settle_speed, 0, 10, true, false, "m/s");
+  s.max_settle_time = proc.number("max_settle_time", s.max_settle_time, 0, 100, true, false, "s");
+  proc.finish();
+
+  Reader met = root.object("metrics");
+  Reader win = met.object("window");
+  s.window_x0 = win.number("x0", 0.0, 0, 0.1, false, false, "m from the bed's left edge");
+  s.window_x1 = win.number("x1", 0.0, 0, 0.1, false, false, "m from the bed's left edge (x1 <= x0: central 60 %)");
+  win.finish();
+  s.metrics.ray_spacing = met.number("ray_spacing", s.metrics.ray_spacing, 0, 1e-3, true, false, "m");
+  s.metrics.profile_cell = met.number("profile_cell", s.metrics.profile_cell, 0, 1e-2, true, false, "m");
+  s.metrics.bin_size = met.number("bin_size", s.metrics.bin_size, 0, 1e-2, true, false, "m");
+  s.metrics.sublayer_thickness = met.number("sublayer_thickness", s.metrics.sublayer_thickness, 0, 1e-2, true, false, "m");
+  s.metrics.empty_bin_threshold = met.number("empty_bin_threshold", s.metrics.empty_bin_threshold, 0, 1);
+  met.finish();
+
+  Reader numerics = root.object("numerics");
+  s.options.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
+  s.options.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
+  s.options.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
+  s.options.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
+  s.options.max_relative_overlap = numerics.number("max_relative_overlap", s.options.max_relative_overlap, 0, 10, true);
+  numerics.finish();
+  root.declare("name");
+  root.declare("description");
+  root.finish();
+
+  if (errors.empty()) errors = validate(s);  // cross-field checks of the engine
+  if (!errors.empty()) throw InvalidScene(std::move(errors));
+  return s;
+}
+
+RecoatingSpec parse_recoating_spec_text(const std::string& text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
+  }
+  return parse_recoating_spec(j);
+}
+
+nlohmann::json layer_metrics_json(const LayerMetrics& m) {
+  json sub = json::array();
+  for (const auto& l : m.sublayers) sub.push_back({{"z_min", l.z_min}, {"z_max", l.z_max}, {"packing_fraction", l.packing_fraction}});
+  return {
+      {"packing_fraction", {{"mean", m.packing_fraction.mean()}, {"std", m.packing_fraction.stddev()}}},
+      {"packing_fraction_nominal",
+       {{"mean", m.packing_fraction_nominal.mean()}, {"std", m.packing_fraction_nominal.stddev()}}},
+      {"layer_height",
+       {{"mean", m.layer_height},
+        {"std", m.layer_height_std},
+        {"mean_over_nominal", m.nominal_thickness > 0 ? m.layer_height / m.nominal_thickness : 0.0}}},
+      {"nominal_thickness", m.nominal_thickness},
+      {"sublayers", sub},
+      {"empty_bin_fraction", m.empty_bin_fraction},
+  };
+}
+
+nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
+  json j = layer_metrics_json(r.metrics);
+  j["reservoir_packing_fraction"] = r.reservoir_packing_fraction;
+  j["particles"] = {{"total", r.particles_total},
+                    {"in_layer", r.particles_in_layer},
+                    {"overflow", r.particles_overflow},
+                    {"lost", r.particles_lost}};
+  j["run"] = {{"steps", r.steps},
+              {"time_step", r.time_step},
+              {"simulated_time", r.simulated_time},
+              {"wall_time", run.wall_time},
+              {"threads", run.threads},
+              {"peak_relative_overlap", r.peak_overlap},
+              {"version", RECOAT_VERSION}};
+  j["warnings"] = r.warnings;
+  j["units"] = "SI (m, s, kg); packing fractions dimensionless";
+  return j;
+}
+
+nlohmann::json errors_json(const std::vector<FieldError>& errors) {
+  json list = json::array();
+  for (const auto& e : errors) list.push_back({{"field", e.field}, {"value", e.value}, {"allowed", e.allowed}});
+  return list;
+}
+
+}  // namespace recoat

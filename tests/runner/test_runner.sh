@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The local runner's command line: every example validates, a bad spec exits 2 naming the field,
+# analyze measures a simple-cubic lattice at pi/6, and no temporary files are left behind.
+set -euo pipefail
+recoat="$1"; examples="$2"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+for f in "$examples"/*.json; do "$recoat" validate "$f" > /dev/null; done
+echo '{"bed": {"length": -1}}' > "$tmp/bad.json"
+set +e; "$recoat" validate "$tmp/bad.json" 2> "$tmp/err"; rc=$?; set -e
+[ "$rc" -eq 2 ] || { echo "bad spec: exit $rc, expected 2"; exit 1; }
+grep -q "bed.length" "$tmp/err" || { echo "bad spec: error does not name bed.length"; cat "$tmp/err"; exit 1; }
+set +e; "$recoat" frobnicate 2> /dev/null; rc=$?; set -e
+[ "$rc" -eq 2 ] || { echo "unknown command: exit $rc"; exit 1; }
+# 8 x 4 x 3 spheres of d = 50 um on a simple cubic lattice: Phi_t0 = pi/6 = 0.5236.
+python3 - "$tmp/lattice.csv" <<'PY'
+import sys
+with open(sys.argv[1], "w") as f:
+    f.write("x,y,z,r\n")
+    for k in range(3):
+        for j in range(4):
+            for i in range(8):
+                f.write(f"{25e-6 + 50e-6 * i},{25e-6 + 50e-6 * j},{25e-6 + 50e-6 * k},{25e-6}\n")
+PY
+"$recoat" analyze "$tmp/lattice.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 -o "$tmp/out" > /dev/null
+python3 - "$tmp/out/metrics.json" <<'PY'
+import json, math, sys
+m = json.load(open(sys.argv[1]))
+phi = m["packing_fraction_nominal"]["mean"]
+assert abs(phi - math.pi / 6) < 1e-6, phi
+assert m["layer_height"]["std"] < 1e-12, m["layer_height"]
+assert m["particles"]["total"] == 96
+PY
+[ -z "$(find "$tmp/out" -name '.*.tmp')" ] || { echo "temporary files left behind"; exit 1; }
+echo "runner CLI checks passed"
