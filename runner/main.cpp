@@ -130,7 +130,7 @@ int cmd_run(int argc, char** argv) {
   const RecoatingResult r = run_recoating(spec, [&](const RecoatingStage& s) { return view.update(s); });
   RunInfo info;
   info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  info.threads = spec.options.threads;
+  info.threads = r.threads;
   write_atomically(out, "particles.csv", csv_particles(r.final_particles));
   nlohmann::json metrics = metrics_json(r, info);
   write_atomically(out, "metrics.json", metrics.dump(2) + "\n");

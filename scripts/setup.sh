@@ -11,7 +11,7 @@ pkgs=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   libsqlite3-dev           # job records of the server
-  python3                  # test helpers
+  python3 python3-jsonschema   # test helpers, schema checks
 )
 missing=()
 for p in "${pkgs[@]}"; do

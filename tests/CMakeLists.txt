@@ -28,3 +28,7 @@ gtest_discover_tests(recoat_spec_tests PROPERTIES LABELS spec TIMEOUT 60)
 add_test(NAME runner.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_runner.sh $<TARGET_FILE:recoat>
          ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(runner.cli PROPERTIES LABELS runner TIMEOUT 120)
+
+add_test(NAME schemas.contract COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schemas/test_schemas.py
+         ${PROJECT_SOURCE_DIR}/schemas ${PROJECT_SOURCE_DIR}/examples $<TARGET_FILE:recoat>)
+set_tests_properties(schemas.contract PROPERTIES LABELS schemas TIMEOUT 120)

@@ -144,6 +144,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   out.particles_total = scene.particles.size();
   Simulation sim(std::move(scene), s.options);
   out.time_step = sim.time_step();
+  out.threads = sim.threads();
   const double dt = sim.time_step();
   constexpr std::size_t kStages = 5;
   std::size_t stage = 0;

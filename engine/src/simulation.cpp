@@ -333,6 +333,7 @@ double Simulation::time_step() const { return impl_->dt; }
 double Simulation::critical_time_step() const { return impl_->dt_crit; }
 std::uint64_t Simulation::steps_done() const { return impl_->steps; }
 std::size_t Simulation::particle_count() const { return impl_->p.size(); }
+int Simulation::threads() const { return impl_->threads; }
 Diagnostics Simulation::diagnostics() const { return impl_->diagnostics_now(); }
 const std::vector<Diagnostics>& Simulation::diagnostics_log() const { return impl_->log; }
 const std::vector<RemovedParticle>& Simulation::removed() const { return impl_->removed; }

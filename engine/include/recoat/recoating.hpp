@@ -83,6 +83,7 @@ struct RecoatingResult {
   std::uint64_t steps = 0;
   double time_step = 0.0, simulated_time = 0.0;
   double peak_overlap = 0.0;  // largest relative overlap of the run
+  int threads = 0;            // OpenMP threads used
   std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
   ParticleSnapshot final_particles;
 };

@@ -66,6 +66,7 @@ class Simulation {
   double critical_time_step() const;
   std::uint64_t steps_done() const;
   std::size_t particle_count() const;
+  int threads() const;  // OpenMP threads actually used
 
   Diagnostics diagnostics() const;  // computed on demand; advances no history
   // Diagnostics recorded every options().diagnostics_interval steps (and at step 0).
