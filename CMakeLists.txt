@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(recoat VERSION 0.1.0 DESCRIPTION "Cohesive DEM simulator of powder recoating" LANGUAGES CXX)
+project(recoat VERSION 0.1.0 DESCRIPTION "Cohesive DEM simulator of powder recoating" LANGUAGES C CXX)  # C: FindHDF5 probes with it
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -22,6 +22,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_subdirectory(engine)
 add_subdirectory(spec)
+add_subdirectory(io)
 add_subdirectory(runner)
 if(RECOAT_BUILD_EXAMPLES)
   add_subdirectory(examples)

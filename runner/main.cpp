@@ -1,5 +1,5 @@
 // recoat: the local runner. A thin layer over the engine and the spec library.
-//   recoat run SPEC.json -o DIR [--threads N]     the recoating process; DIR/metrics.json, particles.csv
+//   recoat run SPEC.json -o DIR [--threads N]     the recoating process; DIR/metrics.json, result.h5, particles.csv
 //   recoat validate SPEC.json                     check a spec, list every bad field
 //   recoat analyze PARTICLES.csv --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
 //                  [--floor Z] [--periodic-y P]   layer metrics of any particle set (x,y,z,r in m)
@@ -19,6 +19,7 @@
 #include <sstream>
 #include <string>
 
+#include "recoat/result_file.hpp"
 #include "recoat/spec_json.hpp"
 
 namespace fs = std::filesystem;
@@ -120,7 +121,8 @@ int cmd_run(int argc, char** argv) {
     else return usage();
   }
   if (spec_path.empty() || out.empty()) return usage();
-  RecoatingSpec spec = parse_recoating_spec_text(read_file(spec_path));
+  const std::string spec_text = read_file(spec_path);
+  RecoatingSpec spec = parse_recoating_spec_text(spec_text);
   if (threads >= 0) spec.options.threads = threads;
   fs::create_directories(out);
   std::signal(SIGINT, on_signal);
@@ -132,6 +134,7 @@ int cmd_run(int argc, char** argv) {
   info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   info.threads = r.threads;
   write_atomically(out, "particles.csv", csv_particles(r.final_particles));
+  write_result_files(out, r, spec_text);
   nlohmann::json metrics = metrics_json(r, info);
   write_atomically(out, "metrics.json", metrics.dump(2) + "\n");
   std::printf("packing fraction %.3f +- %.3f, layer height %.1f um (t/t0 = %.2f) +- %.1f um, blank bins %.1f %%\n",
@@ -141,7 +144,7 @@ int cmd_run(int argc, char** argv) {
   std::printf("particles: %zu total, %zu in the layer, %zu overflow, %zu lost; %.1f s wall time\n", r.particles_total,
               r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time);
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::printf("wrote %s/metrics.json and %s/particles.csv\n", out.c_str(), out.c_str());
+  std::printf("wrote %s/metrics.json, result.h5 (+ result-*.xmf for ParaView) and particles.csv\n", out.c_str());
   return 0;
 }
 

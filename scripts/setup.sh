@@ -12,6 +12,7 @@ pkgs=(
   libbenchmark-dev
   libsqlite3-dev           # job records of the server
   python3 python3-jsonschema   # test helpers, schema checks
+  python3-h5py python3-matplotlib  # result-file checks, recoat plot
 )
 missing=()
 for p in "${pkgs[@]}"; do

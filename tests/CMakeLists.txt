@@ -29,6 +29,17 @@ add_test(NAME runner.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_ru
          ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(runner.cli PROPERTIES LABELS runner TIMEOUT 120)
 
-add_test(NAME schemas.contract COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/schemas/test_schemas.py
+# Debian's interpreter, where apt puts python3-jsonschema and python3-h5py (another python3 may
+# come first on PATH).
+find_program(RECOAT_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT RECOAT_PYTHON)
+  find_program(RECOAT_PYTHON python3 REQUIRED)
+endif()
+
+add_test(NAME schemas.contract COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schemas/test_schemas.py
          ${PROJECT_SOURCE_DIR}/schemas ${PROJECT_SOURCE_DIR}/examples $<TARGET_FILE:recoat>)
 set_tests_properties(schemas.contract PROPERTIES LABELS schemas TIMEOUT 120)
+
+add_test(NAME runner.results COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_results.py $<TARGET_FILE:recoat>
+         ${PROJECT_SOURCE_DIR}/schemas)
+set_tests_properties(runner.results PROPERTIES LABELS runner TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")

@@ -168,6 +168,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
       sim.run(chunk);
     }
     report(name, 1.0);
+    if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
     ++stage;
   };
   auto move_wall = [&](const char* name, std::size_t wall, const Vec3& velocity, double distance) {
@@ -178,6 +179,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
       return true;
     }, 500);
     sim.set_wall_velocity(wall, Vec3::Zero());
+    if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
     ++stage;
   };
 

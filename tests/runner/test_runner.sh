@@ -12,7 +12,7 @@ grep -q "bed.length" "$tmp/err" || { echo "bad spec: error does not name bed.len
 set +e; "$recoat" frobnicate 2> /dev/null; rc=$?; set -e
 [ "$rc" -eq 2 ] || { echo "unknown command: exit $rc"; exit 1; }
 # 8 x 4 x 3 spheres of d = 50 um on a simple cubic lattice: Phi_t0 = pi/6 = 0.5236.
-python3 - "$tmp/lattice.csv" <<'PY'
+/usr/bin/python3 - "$tmp/lattice.csv" <<'PY'
 import sys
 with open(sys.argv[1], "w") as f:
     f.write("x,y,z,r\n")
@@ -22,7 +22,7 @@ with open(sys.argv[1], "w") as f:
                 f.write(f"{25e-6 + 50e-6 * i},{25e-6 + 50e-6 * j},{25e-6 + 50e-6 * k},{25e-6}\n")
 PY
 "$recoat" analyze "$tmp/lattice.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 -o "$tmp/out" > /dev/null
-python3 - "$tmp/out/metrics.json" <<'PY'
+/usr/bin/python3 - "$tmp/out/metrics.json" <<'PY'
 import json, math, sys
 m = json.load(open(sys.argv[1]))
 phi = m["packing_fraction_nominal"]["mean"]

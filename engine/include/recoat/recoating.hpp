@@ -65,6 +65,7 @@ struct RecoatingSpec {
   double window_x0 = 0.0, window_x1 = 0.0;
   LayerMetricsOptions metrics;
   SimulationOptions options;
+  bool stage_snapshots = true;  // keep the particles at the end of every stage (result files)
 };
 
 struct RecoatingStage {
@@ -86,6 +87,12 @@ struct RecoatingResult {
   int threads = 0;            // OpenMP threads used
   std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
   ParticleSnapshot final_particles;
+  struct Snapshot {
+    std::string stage;  // the stage that just ended
+    double time = 0.0;  // [s]
+    ParticleSnapshot particles;
+  };
+  std::vector<Snapshot> snapshots;  // stage ends, if stage_snapshots
 };
 
 // The paper's stiffness for surface energy gamma: 0.05 N/m * max(1, gamma / 1e-4 J/m^2), which

@@ -1,0 +1,16 @@
+#pragma once
+// result.h5: fields, final particles, stage snapshots, the spec and units, chunked and
+// compressed; with XDMF sidecars that Debian's ParaView 5.11 opens (shared/reference/paraview.md):
+//   result-particles.xmf  temporal collection of Polyvertex grids, one per snapshot
+//   result-fields.xmf     z_int, Phi_t and Phi_t0 on a one-cell-thick 3DCoRectMesh
+#include <filesystem>
+#include <string>
+
+#include "recoat/recoating.hpp"
+
+namespace recoat {
+
+// Writes dir/result.h5 and the sidecars, each through a temporary name renamed at the end.
+void write_result_files(const std::filesystem::path& dir, const RecoatingResult& result, const std::string& spec_json);
+
+}  // namespace recoat

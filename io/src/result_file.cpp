@@ -1,0 +1,213 @@
+#include "recoat/result_file.hpp"
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace recoat {
+namespace {
+
+namespace fs = std::filesystem;
+
+void check(herr_t status, const char* what) {
+  if (status < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+}
+hid_t checked(hid_t id, const char* what) {
+  if (id < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+  return id;
+}
+
+void string_attribute(hid_t obj, const char* name, const std::string& value) {
+  // Fixed-length ASCII of exactly the string's size (paraview.md, VTKHDF notes).
+  const hid_t type = checked(H5Tcopy(H5T_C_S1), "H5Tcopy");
+  check(H5Tset_size(type, std::max<std::size_t>(1, value.size())), "H5Tset_size");
+  check(H5Tset_cset(type, H5T_CSET_ASCII), "H5Tset_cset");
+  const hid_t space = checked(H5Screate(H5S_SCALAR), "H5Screate");
+  const hid_t attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), "H5Acreate2");
+  check(H5Awrite(attr, type, value.empty() ? " " : value.c_str()), "H5Awrite");
+  H5Aclose(attr);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void double_attribute(hid_t obj, const char* name, double value) {
+  const hid_t space = checked(H5Screate(H5S_SCALAR), "H5Screate");
+  const hid_t attr = checked(H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT), "H5Acreate2");
+  check(H5Awrite(attr, H5T_NATIVE_DOUBLE, &value), "H5Awrite");
+  H5Aclose(attr);
+  H5Sclose(space);
+}
+
+// A chunked, deflate-compressed dataset of the given shape, with a units attribute.
+void dataset(hid_t group, const char* name, hid_t type, const void* data, const std::vector<hsize_t>& dims,
+             const char* units) {
+  const hid_t space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple");
+  const hid_t dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate");
+  hsize_t count = 1;
+  for (hsize_t d : dims) count *= d;
+  if (count > 0) {
+    std::vector<hsize_t> chunk = dims;
+    chunk[0] = std::min<hsize_t>(dims[0], 16384);
+    check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk");
+    check(H5Pset_shuffle(dcpl), "H5Pset_shuffle");
+    check(H5Pset_deflate(dcpl, 4), "H5Pset_deflate");
+  }
+  const hid_t set = checked(H5Dcreate2(group, name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), "H5Dcreate2");
+  if (count > 0) check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "H5Dwrite");
+  if (*units) string_attribute(set, "units", units);
+  H5Dclose(set);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+}
+
+void write_particles(hid_t parent, const char* name, const ParticleSnapshot& p, double time) {
+  const hid_t g = checked(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+  double_attribute(g, "time", time);
+  const hsize_t n = p.size();
+  std::vector<double> x(3 * n), v(3 * n), w(3 * n);
+  std::vector<std::int64_t> id(n), conn(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      x[3 * i + a] = p.position[i][a];
+      v[3 * i + a] = p.velocity[i][a];
+      w[3 * i + a] = p.angular_velocity[i][a];
+    }
+    id[i] = static_cast<std::int64_t>(p.id[i]);
+    conn[i] = static_cast<std::int64_t>(i);  // Polyvertex topology needs it (paraview.md)
+  }
+  dataset(g, "position", H5T_NATIVE_DOUBLE, x.data(), {n, 3}, "m");
+  dataset(g, "velocity", H5T_NATIVE_DOUBLE, v.data(), {n, 3}, "m/s");
+  dataset(g, "angular_velocity", H5T_NATIVE_DOUBLE, w.data(), {n, 3}, "rad/s");
+  dataset(g, "radius", H5T_NATIVE_DOUBLE, p.radius.data(), {n}, "m");
+  dataset(g, "id", H5T_NATIVE_INT64, id.data(), {n}, "");
+  dataset(g, "connectivity", H5T_NATIVE_INT64, conn.data(), {n}, "");
+  H5Gclose(g);
+}
+
+void write_field(hid_t parent, const char* name, const Field2D& f, const char* units, const char* meaning) {
+  const hid_t g = checked(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+  dataset(g, "value", H5T_NATIVE_DOUBLE, f.value.data(), {1, hsize_t(f.ny), hsize_t(f.nx)}, units);
+  double_attribute(g, "origin_x", f.x0);
+  double_attribute(g, "origin_y", f.y0);
+  double_attribute(g, "cell_x", f.dx);
+  double_attribute(g, "cell_y", f.dy);
+  double_attribute(g, "mean", f.mean());
+  double_attribute(g, "std", f.stddev());
+  string_attribute(g, "description", meaning);
+  string_attribute(g, "layout", "(1, ny, nx), x fastest; cell (i, j) spans origin + (i, j) * cell");
+  H5Gclose(g);
+}
+
+std::string step_name(std::size_t k) {
+  char b[32];
+  std::snprintf(b, sizeof b, "step_%04zu", k);
+  return b;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string particles_xmf(const std::vector<std::pair<double, std::size_t>>& steps) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+       "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::string at = "result.h5:/particles/" + step_name(k) + "/";
+    const std::size_t n = steps[k].second;
+    auto item = [&](const char* name, const char* dims, bool integer) {
+      return "<DataItem Dimensions=\"" + std::string(dims) + "\" NumberType=\"" + (integer ? "Int" : "Float") +
+             "\" Precision=\"8\" Format=\"HDF\">" + at + name + "</DataItem>";
+    };
+    const std::string N = std::to_string(n), N3 = N + " 3";
+    x.precision(10);
+    x << "   <Grid Name=\"" << step_name(k) << "\" GridType=\"Uniform\">\n    <Time Value=\"" << steps[k].first << "\"/>\n"
+      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\" NodesPerElement=\"1\">"
+      << item("connectivity", N.c_str(), true) << "</Topology>\n"
+      << "    <Geometry GeometryType=\"XYZ\">" << item("position", N3.c_str(), false) << "</Geometry>\n"
+      << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">" << item("radius", N.c_str(), false) << "</Attribute>\n"
+      << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">" << item("velocity", N3.c_str(), false) << "</Attribute>\n"
+      << "    <Attribute Name=\"angular_velocity\" AttributeType=\"Vector\" Center=\"Node\">" << item("angular_velocity", N3.c_str(), false) << "</Attribute>\n"
+      << "    <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">" << item("id", N.c_str(), true) << "</Attribute>\n"
+      << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  return x.str();
+}
+
+// One cell thick in z so that all three ParaView XDMF readers load cell data (paraview.md).
+std::string field_xmf(const std::vector<std::pair<std::string, std::string>>& fields, const Field2D& f, double z0, double dz) {
+  std::ostringstream x;
+  x.precision(10);
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"fields\" GridType=\"Uniform\">\n"
+    << "   <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"2 " << f.ny + 1 << " " << f.nx + 1 << "\"/>\n"
+    << "   <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+    << "    <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">" << z0 << " " << f.y0 << " " << f.x0 << "</DataItem>\n"
+    << "    <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">" << dz << " " << f.dy << " " << f.dx << "</DataItem>\n"
+    << "   </Geometry>\n";
+  for (const auto& [name, path] : fields)
+    x << "   <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\"><DataItem Dimensions=\"1 " << f.ny
+      << " " << f.nx << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">result.h5:" << path << "</DataItem></Attribute>\n";
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  return x.str();
+}
+
+}  // namespace
+
+void write_result_files(const fs::path& dir, const RecoatingResult& r, const std::string& spec_json) {
+  fs::create_directories(dir);
+  const fs::path tmp = dir / ".result.h5.tmp";
+  const hid_t file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate");
+  try {
+    string_attribute(file, "units", "SI: m, s, kg, rad; packing fractions dimensionless");
+    string_attribute(file, "producer", std::string("recoat ") + RECOAT_VERSION);
+    string_attribute(file, "spec", spec_json);
+    const hid_t fields = checked(H5Gcreate2(file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+    const LayerMetrics& m = r.metrics;
+    write_field(fields, "surface_profile", m.surface_profile, "m", "z_int: highest ray per cell, above the bed floor");
+    write_field(fields, "packing_fraction", m.packing_fraction, "", "Phi_t: packing fraction per bin over t");
+    write_field(fields, "packing_fraction_nominal", m.packing_fraction_nominal, "", "Phi_t0: packing fraction per bin over t0");
+    H5Gclose(fields);
+    write_particles(file, "final", r.final_particles, r.simulated_time);
+    const hid_t parts = checked(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+    std::vector<std::pair<double, std::size_t>> steps;
+    if (r.snapshots.empty()) {
+      write_particles(parts, step_name(0).c_str(), r.final_particles, r.simulated_time);
+      steps.emplace_back(r.simulated_time, r.final_particles.size());
+    }
+    for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
+      write_particles(parts, step_name(k).c_str(), r.snapshots[k].particles, r.snapshots[k].time);
+      const hid_t g = checked(H5Gopen2(parts, step_name(k).c_str(), H5P_DEFAULT), "H5Gopen2");
+      string_attribute(g, "stage", r.snapshots[k].stage);
+      H5Gclose(g);
+      steps.emplace_back(r.snapshots[k].time, r.snapshots[k].particles.size());
+    }
+    H5Gclose(parts);
+    check(H5Fclose(file), "H5Fclose");
+    fs::rename(tmp, dir / "result.h5");
+    write_text(dir / "result-particles.xmf", particles_xmf(steps));
+    const double t0 = m.nominal_thickness > 0 ? m.nominal_thickness : 1.0;
+    write_text(dir / "result-profile.xmf",
+               field_xmf({{"surface_profile", "/fields/surface_profile/value"}}, m.surface_profile, 0.0, t0));
+    write_text(dir / "result-packing.xmf",
+               field_xmf({{"packing_fraction", "/fields/packing_fraction/value"},
+                          {"packing_fraction_nominal", "/fields/packing_fraction_nominal/value"}},
+                         m.packing_fraction, 0.0, t0));
+  } catch (...) {
+    H5Fclose(file);
+    fs::remove(tmp);
+    throw;
+  }
+}
+
+}  // namespace recoat

@@ -1,0 +1,58 @@
+"""recoat run end to end on a tiny bed: exit code, metrics.json against its schema, result.h5
+contents, and every XDMF sidecar reference resolving to an HDF5 dataset of the stated shape.
+
+usage: test_results.py RECOAT_BINARY SCHEMAS_DIR
+"""
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+import h5py
+import jsonschema
+
+recoat, schemas = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+spec = {"powder": {"particles": 900, "seed": 3}, "contact": {"surface_energy": 0.0},
+        "bed": {"length": 1e-3, "width": 0.3e-3, "nominal_thickness": 100e-6, "reservoir_length": 1e-3,
+                "overflow_length": 0.5e-3},
+        "blade": {"speed": 0.02}, "metrics": {"window": {"x0": 0.2e-3, "x1": 0.8e-3}}}
+with tempfile.TemporaryDirectory() as d:
+    d = pathlib.Path(d)
+    (d / "spec.json").write_text(json.dumps(spec))
+    r = subprocess.run([recoat, "run", d / "spec.json", "-o", d / "out", "--threads", "1"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "progress: stage 5/5 settle_layer 100%" in r.stderr, r.stderr  # plain progress lines off a terminal
+    out = d / "out"
+    metrics = json.loads((out / "metrics.json").read_text())
+    jsonschema.validate(metrics, json.loads((schemas / "metrics.schema.json").read_text()))
+    assert 0 < metrics["packing_fraction"]["mean"] < 0.74, metrics["packing_fraction"]
+    assert 0 < metrics["layer_height"]["mean"] <= 100e-6 + 10e-6, metrics["layer_height"]
+    assert metrics["particles"]["lost"] == 0 and metrics["particles"]["total"] == 900
+
+    with h5py.File(out / "result.h5", "r") as h:
+        assert json.loads(h.attrs["spec"]) == spec
+        prof = h["fields/surface_profile/value"]
+        assert prof.shape == (1, 6, 12), prof.shape  # 0.3 x 0.6 mm window in 50 um cells
+        assert abs(prof[()].mean() - metrics["layer_height"]["mean"]) < 1e-12
+        assert h["fields/packing_fraction/value"].shape == (1, 3, 6)
+        assert prof.compression == "gzip" and prof.chunks is not None
+        final = h["final"]
+        n = final["id"].shape[0]
+        assert final["position"].shape == (n, 3) and final["radius"].shape == (n,)
+        assert final["position"].attrs["units"] == b"m" or final["position"].attrs["units"] == "m"
+        stages = [h["particles"][k].attrs["stage"] for k in sorted(h["particles"])]
+        stages = [s.decode() if isinstance(s, bytes) else s for s in stages]
+        assert stages == ["settle", "dose", "settle_dose", "spread", "settle_layer"], stages
+        # Every sidecar DataItem points at a dataset of the declared shape.
+        for xmf in out.glob("*.xmf"):
+            for item in ET.parse(xmf).iter("DataItem"):
+                if item.get("Format") != "HDF":
+                    continue
+                file, path = item.text.strip().split(":")
+                assert file == "result.h5", item.text
+                dims = tuple(int(x) for x in item.get("Dimensions").split())
+                assert h[path].shape == dims, (xmf.name, path, h[path].shape, dims)
+    assert not list(out.glob(".*.tmp")), "temporary files left behind"
+print("recoat run results check passed")
