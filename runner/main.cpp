@@ -1,6 +1,7 @@
 // recoat: the local runner. A thin layer over the engine and the spec library.
 //   recoat run SPEC.json -o DIR [--threads N]     the recoating process; DIR/metrics.json, result.h5, particles.csv
 //   recoat validate SPEC.json                     check a spec, list every bad field
+//   recoat plot DIR                               PNGs of the layer and the fields from DIR/result.h5
 //   recoat analyze PARTICLES.csv --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
 //                  [--floor Z] [--periodic-y P]   layer metrics of any particle set (x,y,z,r in m)
 // Exit codes: 0 done, 2 bad usage or invalid spec, 3 unstable run, 130 cancelled (Ctrl-C),
@@ -35,6 +36,7 @@ int usage() {
       "usage:\n"
       "  recoat run SPEC.json -o DIR [--threads N]\n"
       "  recoat validate SPEC.json\n"
+      "  recoat plot DIR\n"
       "  recoat analyze PARTICLES.csv --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n",
       stderr);
   return 2;
@@ -148,6 +150,16 @@ int cmd_run(int argc, char** argv) {
   return 0;
 }
 
+// Pictures through Debian's python3-matplotlib and python3-h5py (runner/plot_layer.py).
+int cmd_plot(int argc, char** argv) {
+  if (argc != 1) return usage();
+  if (!fs::exists(fs::path(argv[0]) / "result.h5")) throw std::runtime_error(std::string(argv[0]) + "/result.h5 not found");
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = python + " '" RECOAT_PLOT_SCRIPT "' '" + std::string(argv[0]) + "'";
+  const int rc = std::system(cmd.c_str());
+  return rc == 0 ? 0 : 1;
+}
+
 int cmd_validate(int argc, char** argv) {
   if (argc != 1) return usage();
   parse_recoating_spec_text(read_file(argv[0]));
@@ -230,6 +242,7 @@ int main(int argc, char** argv) {
     if (cmd == "run") return cmd_run(argc - 2, argv + 2);
     if (cmd == "validate") return cmd_validate(argc - 2, argv + 2);
     if (cmd == "analyze") return cmd_analyze(argc - 2, argv + 2);
+    if (cmd == "plot") return cmd_plot(argc - 2, argv + 2);
     if (cmd == "--help" || cmd == "-h") return usage(), 0;
     return usage();
   } catch (const InvalidScene& e) {

@@ -55,4 +55,8 @@ with tempfile.TemporaryDirectory() as d:
                 dims = tuple(int(x) for x in item.get("Dimensions").split())
                 assert h[path].shape == dims, (xmf.name, path, h[path].shape, dims)
     assert not list(out.glob(".*.tmp")), "temporary files left behind"
+    r = subprocess.run([recoat, "plot", out], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for png in ("layer-top.png", "layer-side.png", "packing_fraction.png", "surface_profile.png"):
+        assert (out / png).stat().st_size > 10000, png  # a real picture, not an empty canvas
 print("recoat run results check passed")
