@@ -112,6 +112,26 @@ class ProgressView {
   int last_decile_ = -1;
 };
 
+// `custom`: the trajectory (trajectory.h5 + .xmf) and the diagnostics of every frame.
+int run_custom_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
+  CustomSpec spec = parse_custom_spec(doc);
+  if (threads >= 0) spec.options.threads = threads;
+  fs::create_directories(out);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  ProgressView view;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CustomResult r = run_custom(spec, [&](double f) { return view.update({"run", f, 0, 1}); });
+  RunInfo info;
+  info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_trajectory_files(out, r, text);
+  write_atomically(out, "diagnostics.json", custom_json(r, info).dump(2) + "\n");
+  write_atomically(out, "particles.csv", csv_particles(r.frames.back().particles));
+  std::printf("%zu frames, %llu steps of %.3g s, %zu removed; wrote %s/trajectory.h5 (+ .xmf), diagnostics.json, particles.csv\n",
+              r.frames.size(), static_cast<unsigned long long>(r.steps), r.time_step, r.removed.size(), out.c_str());
+  return 0;
+}
+
 int cmd_run(int argc, char** argv) {
   std::string spec_path, out;
   int threads = -1;
@@ -124,7 +144,14 @@ int cmd_run(int argc, char** argv) {
   }
   if (spec_path.empty() || out.empty()) return usage();
   const std::string spec_text = read_file(spec_path);
-  RecoatingSpec spec = parse_recoating_spec_text(spec_text);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(spec_text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
+  }
+  if (spec_kind(doc) == "custom") return run_custom_kind(doc, spec_text, out, threads);
+  RecoatingSpec spec = parse_recoating_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
   fs::create_directories(out);
   std::signal(SIGINT, on_signal);
@@ -162,7 +189,14 @@ int cmd_plot(int argc, char** argv) {
 
 int cmd_validate(int argc, char** argv) {
   if (argc != 1) return usage();
-  parse_recoating_spec_text(read_file(argv[0]));
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(read_file(argv[0]));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
+  }
+  if (spec_kind(doc) == "custom") parse_custom_spec(doc);
+  else parse_recoating_spec(doc);
   std::printf("%s: valid\n", argv[0]);
   return 0;
 }

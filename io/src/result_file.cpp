@@ -118,12 +118,12 @@ void write_text(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-std::string particles_xmf(const std::vector<std::pair<double, std::size_t>>& steps) {
+std::string particles_xmf(const std::vector<std::pair<double, std::size_t>>& steps, const std::string& h5 = "result.h5") {
   std::ostringstream x;
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
        "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (std::size_t k = 0; k < steps.size(); ++k) {
-    const std::string at = "result.h5:/particles/" + step_name(k) + "/";
+    const std::string at = h5 + ":/particles/" + step_name(k) + "/";
     const std::size_t n = steps[k].second;
     auto item = [&](const char* name, const char* dims, bool integer) {
       return "<DataItem Dimensions=\"" + std::string(dims) + "\" NumberType=\"" + (integer ? "Int" : "Float") +
@@ -203,6 +203,31 @@ void write_result_files(const fs::path& dir, const RecoatingResult& r, const std
                field_xmf({{"packing_fraction", "/fields/packing_fraction/value"},
                           {"packing_fraction_nominal", "/fields/packing_fraction_nominal/value"}},
                          m.packing_fraction, 0.0, t0));
+  } catch (...) {
+    H5Fclose(file);
+    fs::remove(tmp);
+    throw;
+  }
+}
+
+void write_trajectory_files(const fs::path& dir, const CustomResult& r, const std::string& spec_json) {
+  fs::create_directories(dir);
+  const fs::path tmp = dir / ".trajectory.h5.tmp";
+  const hid_t file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate");
+  try {
+    string_attribute(file, "units", "SI: m, s, kg, rad");
+    string_attribute(file, "producer", std::string("recoat ") + RECOAT_VERSION);
+    string_attribute(file, "spec", spec_json);
+    const hid_t parts = checked(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+    std::vector<std::pair<double, std::size_t>> steps;
+    for (std::size_t k = 0; k < r.frames.size(); ++k) {
+      write_particles(parts, step_name(k).c_str(), r.frames[k].particles, r.frames[k].time);
+      steps.emplace_back(r.frames[k].time, r.frames[k].particles.size());
+    }
+    H5Gclose(parts);
+    check(H5Fclose(file), "H5Fclose");
+    fs::rename(tmp, dir / "trajectory.h5");
+    write_text(dir / "trajectory-particles.xmf", particles_xmf(steps, "trajectory.h5"));
   } catch (...) {
     H5Fclose(file);
     fs::remove(tmp);

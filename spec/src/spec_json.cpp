@@ -81,6 +81,23 @@ class Reader {
     return def;
   }
   Reader object(const char* key) { return Reader(get(key), at(key), errors_); }
+  Vec3 vec3(const char* key, const Vec3& def) {
+    const json* v = get(key);
+    if (!v || v->is_null()) return def;
+    if (!v->is_array() || v->size() != 3 || !(*v)[0].is_number() || !(*v)[1].is_number() || !(*v)[2].is_number())
+      return bad(key, *v, "[x, y, z], three numbers"), def;
+    return Vec3((*v)[0].get<double>(), (*v)[1].get<double>(), (*v)[2].get<double>());
+  }
+  // Elements of an array of objects, each read with its own path "key[i]".
+  std::vector<Reader> objects(const char* key) {
+    std::vector<Reader> out;
+    const json* v = get(key);
+    if (!v || v->is_null()) return out;
+    if (!v->is_array()) return bad(key, *v, "an array"), out;
+    for (std::size_t i = 0; i < v->size(); ++i) out.emplace_back(&(*v)[i], at(key) + "[" + std::to_string(i) + "]", errors_);
+    return out;
+  }
+  bool present(const char* key) const { return j_ && j_->contains(key) && !(*j_)[key].is_null(); }
 
   // Unknown keys are errors: a misspelt field must not silently fall back to its default.
   void finish() {
@@ -142,6 +159,98 @@ ContactLaw read_law(Reader& r, const ContactLaw& base, bool stiffness_from_gamma
 }
 
 }  // namespace
+
+std::string spec_kind(const json& j) {
+  if (!j.is_object()) throw InvalidScene({{"(document)", show(j), "an object"}});
+  if (!j.contains("kind")) return "recoating";
+  const json& k = j["kind"];
+  if (k.is_string() && (k == "recoating" || k == "custom")) return k.get<std::string>();
+  throw InvalidScene({{"kind", show(k), "one of \"recoating\", \"custom\" (\"packing\" is planned)"}});
+}
+
+CustomSpec parse_custom_spec(const json& j) {
+  std::vector<FieldError> errors;
+  CustomSpec c;
+  Reader root(&j, "", errors);
+  root.choice("kind", "custom", {"custom"});
+  root.integer("version", 1, 1, 1);
+  root.declare("name");
+  root.declare("description");
+  Scene& s = c.scene;
+  Reader dom = root.object("domain");
+  s.domain.lo = dom.vec3("lo", Vec3::Zero());
+  s.domain.hi = dom.vec3("hi", Vec3::Constant(1e-3));
+  {
+    Reader per = dom.object("periodic");
+    s.domain.periodic[0] = per.boolean("x", false);
+    s.domain.periodic[1] = per.boolean("y", false);
+    s.domain.periodic[2] = per.boolean("z", false);
+    per.finish();
+  }
+  dom.finish();
+  s.gravity = root.vec3("gravity", Vec3(0, 0, -9.81));
+  s.materials.clear();
+  for (Reader& m : root.objects("materials")) {
+    Material mat;
+    mat.density = m.number("density", 4430, 0, 1e5, true, false, "kg/m^3");
+    m.declare("name");
+    m.finish();
+    s.materials.push_back(mat);
+  }
+  if (s.materials.empty()) s.materials.push_back(Material{});
+  s.interactions.clear();
+  for (Reader& l : root.objects("interactions")) {
+    s.interactions.push_back(read_law(l, paper_reference_law(), true));
+    l.declare("name");
+    l.finish();
+  }
+  if (s.interactions.empty()) s.interactions.push_back(paper_reference_law());
+  for (Reader& p : root.objects("particles")) {
+    Particle q;
+    q.id = p.integer("id", s.particles.size(), 0, std::numeric_limits<std::uint64_t>::max());
+    q.position = p.vec3("position", Vec3::Zero());
+    q.velocity = p.vec3("velocity", Vec3::Zero());
+    q.angular_velocity = p.vec3("angular_velocity", Vec3::Zero());
+    q.radius = p.number("radius", 0.0, 0, 1, true, false, "m");
+    q.material = static_cast<int>(p.integer("material", 0, 0, 1000));
+    q.fixed = p.boolean("fixed", false);
+    p.finish();
+    s.particles.push_back(q);
+  }
+  for (Reader& w : root.objects("walls")) {
+    Wall wall;
+    wall.name = "wall";
+    w.declare("name");
+    if (w.present("plane")) {
+      Reader pl = w.object("plane");
+      wall.shape = Plane{pl.vec3("point", Vec3::Zero()), pl.vec3("normal", Vec3::UnitZ())};
+      pl.finish();
+    } else {
+      Reader b = w.object("box");
+      wall.shape = Box{b.vec3("lo", Vec3::Zero()), b.vec3("hi", Vec3::Zero())};
+      b.finish();
+    }
+    wall.velocity = w.vec3("velocity", Vec3::Zero());
+    wall.interaction = static_cast<int>(w.integer("interaction", 0, 0, 1000));
+    w.finish();
+    s.walls.push_back(wall);
+  }
+  c.duration = root.number("duration", 0.0, 0, 1e3, true, false, "s");
+  Reader out = root.object("output");
+  c.snapshot_interval = out.number("interval", 0.0, 0, 1e3, false, false, "s (0: start and end only)");
+  out.finish();
+  Reader numerics = root.object("numerics");
+  c.options.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
+  c.options.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
+  c.options.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
+  c.options.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
+  c.options.max_relative_overlap = numerics.number("max_relative_overlap", c.options.max_relative_overlap, 0, 10, true);
+  numerics.finish();
+  root.finish();
+  if (errors.empty()) errors = validate(c.scene, c.options);  // the engine's checks, same paths
+  if (!errors.empty()) throw InvalidScene(std::move(errors));
+  return c;
+}
 
 RecoatingSpec parse_recoating_spec(const json& j) {
   std::vector<FieldError> errors;
@@ -267,6 +376,34 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
   j["warnings"] = r.warnings;
   j["units"] = "SI (m, s, kg); packing fractions dimensionless";
   return j;
+}
+
+nlohmann::json custom_json(const CustomResult& r, const RunInfo& run) {
+  json frames = json::array();
+  for (const auto& f : r.frames) {
+    const Diagnostics& d = f.diagnostics;
+    json walls = json::array();
+    for (const auto& w : f.wall_force) walls.push_back({w.x(), w.y(), w.z()});
+    frames.push_back({{"time", f.time},
+                      {"step", d.step},
+                      {"particles", d.particles},
+                      {"kinetic_translational", d.kinetic_translational},
+                      {"kinetic_rotational", d.kinetic_rotational},
+                      {"potential_elastic", d.potential_elastic},
+                      {"potential_adhesive", d.potential_adhesive},
+                      {"potential_gravity", d.potential_gravity},
+                      {"wall_work", d.wall_work},
+                      {"dissipated_work", d.dissipated_work},
+                      {"max_relative_overlap", d.max_relative_overlap},
+                      {"coordination_number", d.coordination_number},
+                      {"at_rest", d.at_rest},
+                      {"wall_force", walls}});
+  }
+  return {{"frames", frames},
+          {"removed", r.removed.size()},
+          {"run", {{"steps", r.steps}, {"time_step", r.time_step}, {"wall_time", run.wall_time},
+                   {"threads", r.threads}, {"version", RECOAT_VERSION}}},
+          {"units", "SI (m, s, kg, J, N)"}};
 }
 
 nlohmann::json errors_json(const std::vector<FieldError>& errors) {

@@ -32,3 +32,20 @@ assert m["particles"]["total"] == 96
 PY
 [ -z "$(find "$tmp/out" -name '.*.tmp')" ] || { echo "temporary files left behind"; exit 1; }
 echo "runner CLI checks passed"
+# The custom kind end to end: a head-on collision rebounds at e_eff = 0.472 (model.md section 3).
+"$recoat" run "$examples/custom-collision.json" -o "$tmp/collision" > /dev/null 2>&1
+/usr/bin/python3 - "$tmp/collision" <<'PY'
+import json, sys, h5py
+d = sys.argv[1]
+diag = json.load(open(f"{d}/diagnostics.json"))
+assert diag["frames"][0]["time"] == 0 and len(diag["frames"]) == 21, len(diag["frames"])
+with h5py.File(f"{d}/trajectory.h5") as h:
+    steps = sorted(h["particles"])
+    last = h["particles"][steps[-1]]
+    v = last["velocity"][()]
+    ids = list(last["id"][()])
+    rel = v[ids.index(2), 0] - v[ids.index(1), 0]
+e = rel / 0.01
+assert abs(e - 0.472) < 0.003, e
+PY
+echo "custom kind check passed"

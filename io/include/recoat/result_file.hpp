@@ -6,11 +6,16 @@
 #include <filesystem>
 #include <string>
 
+#include "recoat/custom_run.hpp"
 #include "recoat/recoating.hpp"
 
 namespace recoat {
 
 // Writes dir/result.h5 and the sidecars, each through a temporary name renamed at the end.
 void write_result_files(const std::filesystem::path& dir, const RecoatingResult& result, const std::string& spec_json);
+
+// The `custom` kind's trajectory: dir/trajectory.h5 with one /particles/step_NNNN group per
+// frame, and dir/trajectory-particles.xmf.
+void write_trajectory_files(const std::filesystem::path& dir, const CustomResult& result, const std::string& spec_json);
 
 }  // namespace recoat

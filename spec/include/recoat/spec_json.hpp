@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "recoat/custom_run.hpp"
 #include "recoat/recoating.hpp"
 
 namespace recoat {
@@ -14,6 +15,12 @@ namespace recoat {
 RecoatingSpec parse_recoating_spec(const nlohmann::json& spec);
 // Parses text first; a syntax error is reported as field "(document)" with the position.
 RecoatingSpec parse_recoating_spec_text(const std::string& text);
+
+// The spec's "kind" ("recoating" when absent); throws InvalidScene for an unknown kind.
+std::string spec_kind(const nlohmann::json& spec);
+// The `custom` kind: explicit particles, walls, gravity, duration (schemas/custom-spec.schema.json).
+CustomSpec parse_custom_spec(const nlohmann::json& spec);
+nlohmann::json custom_json(const CustomResult& result, const struct RunInfo& run);
 
 struct RunInfo {
   double wall_time = 0.0;  // [s]
