@@ -2,8 +2,9 @@
 //   recoat run SPEC.json -o DIR [--threads N]     the recoating process; DIR/metrics.json, result.h5, particles.csv
 //   recoat validate SPEC.json                     check a spec, list every bad field
 //   recoat plot DIR                               PNGs of the layer and the fields from DIR/result.h5
-//   recoat analyze PARTICLES.csv --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
-//                  [--floor Z] [--periodic-y P]   layer metrics of any particle set (x,y,z,r in m)
+//   recoat analyze PARTICLES --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
+//                  [--floor Z] [--periodic-y P]   layer metrics of any particle set: a CSV with
+//                                                 x,y,z,r columns in m, or our result.h5 / trajectory.h5
 // Exit codes: 0 done, 2 bad usage or invalid spec, 3 unstable run, 130 cancelled (Ctrl-C),
 // 1 anything else. Results are written to temporary names and renamed at the end, so an
 // interrupted run never leaves a half-written result.
@@ -37,7 +38,7 @@ int usage() {
       "  recoat run SPEC.json -o DIR [--threads N]\n"
       "  recoat validate SPEC.json\n"
       "  recoat plot DIR\n"
-      "  recoat analyze PARTICLES.csv --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n",
+      "  recoat analyze PARTICLES.csv|RESULT.h5 --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n",
       stderr);
   return 2;
 }
@@ -220,10 +221,15 @@ int cmd_analyze(int argc, char** argv) {
   if (!window.empty() && std::sscanf(window.c_str(), "%lf:%lf,%lf:%lf", &o.window.x0, &o.window.x1, &o.window.y0,
                                      &o.window.y1) != 4)
     throw InvalidScene({{"--window", window, "X0:X1,Y0:Y1 in metres"}});
-  std::ifstream in(csv);
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  const bool hdf5 = csv.size() > 3 && csv.substr(csv.size() - 3) == ".h5";
+  if (hdf5) read_particles_h5(csv, centres, radii);
+  std::ifstream in(hdf5 ? std::string("/dev/null") : csv);
   if (!in) throw std::runtime_error("cannot read " + csv);
   std::string header;
   std::getline(in, header);
+  if (hdf5) header = "x,y,z,r";
   // Columns by name: x, y, z, r (other columns ignored).
   std::vector<std::string> cols;
   {
@@ -237,8 +243,6 @@ int cmd_analyze(int argc, char** argv) {
     throw InvalidScene({{csv + " header", header, std::string("columns including x,y,z,r; missing ") + name}});
   };
   const int cx = col("x"), cy = col("y"), cz = col("z"), cr = col("r");
-  std::vector<Vec3> centres;
-  std::vector<double> radii;
   std::string line;
   for (std::size_t n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;

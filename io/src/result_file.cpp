@@ -235,4 +235,40 @@ void write_trajectory_files(const fs::path& dir, const CustomResult& r, const st
   }
 }
 
+void read_particles_h5(const fs::path& path, std::vector<Vec3>& centres, std::vector<double>& radii) {
+  H5E_BEGIN_TRY {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) throw std::runtime_error("cannot open " + path.string() + " as HDF5");
+    std::string group = "/final";
+    if (H5Lexists(file, "final", H5P_DEFAULT) <= 0) {  // a trajectory: its last frame
+      std::size_t k = 0;
+      while (H5Lexists(file, "particles", H5P_DEFAULT) > 0 &&
+             H5Lexists(file, ("particles/" + step_name(k)).c_str(), H5P_DEFAULT) > 0)
+        ++k;
+      if (k == 0) {
+        H5Fclose(file);
+        throw std::runtime_error(path.string() + " holds neither /final nor /particles/step_0000");
+      }
+      group = "/particles/" + step_name(k - 1);
+    }
+    auto read = [&](const std::string& name, std::vector<double>& data, hsize_t cols) {
+      const hid_t set = H5Dopen2(file, (group + "/" + name).c_str(), H5P_DEFAULT);
+      if (set < 0) throw std::runtime_error(path.string() + ": no dataset " + group + "/" + name);
+      const hid_t space = H5Dget_space(set);
+      hsize_t dims[2] = {0, 1};
+      H5Sget_simple_extent_dims(space, dims, nullptr);
+      data.resize(dims[0] * cols);
+      if (dims[0] > 0) check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "H5Dread");
+      H5Sclose(space);
+      H5Dclose(set);
+    };
+    std::vector<double> x, r;
+    read("position", x, 3);
+    read("radius", radii, 1);
+    H5Fclose(file);
+    centres.clear();
+    for (std::size_t i = 0; i < radii.size(); ++i) centres.emplace_back(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+  } H5E_END_TRY;
+}
+
 }  // namespace recoat

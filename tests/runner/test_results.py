@@ -55,6 +55,14 @@ with tempfile.TemporaryDirectory() as d:
                 dims = tuple(int(x) for x in item.get("Dimensions").split())
                 assert h[path].shape == dims, (xmf.name, path, h[path].shape, dims)
     assert not list(out.glob(".*.tmp")), "temporary files left behind"
+    # analyze on our own result.h5 reproduces the run's metrics (floor at -t0, same window).
+    r = subprocess.run([recoat, "analyze", out / "result.h5", "--nominal-thickness", "100e-6", "--floor", "-100e-6",
+                        "--window", "0.2e-3:0.8e-3,0:0.3e-3", "--periodic-y", "0.3e-3", "-o", d / "re"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    again = json.loads((d / "re" / "metrics.json").read_text())
+    for key in ("packing_fraction", "layer_height"):
+        assert abs(again[key]["mean"] - metrics[key]["mean"]) < 1e-9 * max(1, abs(metrics[key]["mean"])), (key, again[key], metrics[key])
     r = subprocess.run([recoat, "plot", out], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     for png in ("layer-top.png", "layer-side.png", "packing_fraction.png", "surface_profile.png"):

@@ -49,3 +49,12 @@ e = rel / 0.01
 assert abs(e - 0.472) < 0.003, e
 PY
 echo "custom kind check passed"
+# Ctrl-C during a run: exit 130 and no result files at all (results are renamed into place last).
+"$recoat" run "$examples/quick.json" -o "$tmp/interrupted" --threads 1 > /dev/null 2>&1 &
+pid=$!
+sleep 3
+kill -INT "$pid"
+set +e; wait "$pid"; rc=$?; set -e
+[ "$rc" -eq 130 ] || { echo "interrupted run: exit $rc, expected 130"; exit 1; }
+[ -z "$(ls -A "$tmp/interrupted" 2>/dev/null)" ] || { echo "interrupted run left files:"; ls -la "$tmp/interrupted"; exit 1; }
+echo "interrupt check passed"

@@ -18,4 +18,7 @@ void write_result_files(const std::filesystem::path& dir, const RecoatingResult&
 // frame, and dir/trajectory-particles.xmf.
 void write_trajectory_files(const std::filesystem::path& dir, const CustomResult& result, const std::string& spec_json);
 
+// The final particles of a result.h5 (or the last frame of a trajectory.h5): centres and radii.
+void read_particles_h5(const std::filesystem::path& file, std::vector<Vec3>& centres, std::vector<double>& radii);
+
 }  // namespace recoat
