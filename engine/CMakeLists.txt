@@ -8,6 +8,7 @@ add_library(recoat_engine
   src/metrics/sphere_box.cpp
   src/recoating.cpp
   src/custom_run.cpp
+  src/packing_run.cpp
 )
 add_library(recoat::engine ALIAS recoat_engine)
 target_include_directories(recoat_engine PUBLIC include PRIVATE src)

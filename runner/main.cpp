@@ -133,6 +133,29 @@ int run_custom_kind(const nlohmann::json& doc, const std::string& text, const st
   return 0;
 }
 
+// `packing`: metrics.json (bulk packing, profile against height), the settled particles.
+int run_packing_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
+  PackingSpec spec = parse_packing_spec(doc);
+  if (threads >= 0) spec.options.threads = threads;
+  fs::create_directories(out);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  ProgressView view;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PackingResult r = run_packing(spec, [&](double f) { return view.update({"settle", f, 0, 1}); });
+  RunInfo info;
+  info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CustomResult frame;
+  frame.frames.push_back({r.simulated_time, r.particles, {}, {}});
+  write_trajectory_files(out, frame, text);
+  write_atomically(out, "particles.csv", csv_particles(r.particles));
+  write_atomically(out, "metrics.json", packing_json(r, info).dump(2) + "\n");
+  std::printf("bulk packing fraction %.3f, bed height %.1f um, coordination %.2f; wrote %s/metrics.json, trajectory.h5, particles.csv\n",
+              r.bulk_packing_fraction, 1e6 * r.bed_height, r.coordination_number, out.c_str());
+  for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  return 0;
+}
+
 int cmd_run(int argc, char** argv) {
   std::string spec_path, out;
   int threads = -1;
@@ -152,6 +175,7 @@ int cmd_run(int argc, char** argv) {
     throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
   }
   if (spec_kind(doc) == "custom") return run_custom_kind(doc, spec_text, out, threads);
+  if (spec_kind(doc) == "packing") return run_packing_kind(doc, spec_text, out, threads);
   RecoatingSpec spec = parse_recoating_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
   fs::create_directories(out);
@@ -196,7 +220,9 @@ int cmd_validate(int argc, char** argv) {
   } catch (const nlohmann::json::parse_error& e) {
     throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
   }
-  if (spec_kind(doc) == "custom") parse_custom_spec(doc);
+  const std::string kind = spec_kind(doc);
+  if (kind == "custom") parse_custom_spec(doc);
+  else if (kind == "packing") parse_packing_spec(doc);
   else parse_recoating_spec(doc);
   std::printf("%s: valid\n", argv[0]);
   return 0;

@@ -158,14 +158,86 @@ ContactLaw read_law(Reader& r, const ContactLaw& base, bool stiffness_from_gamma
   return law;
 }
 
+void read_powder(Reader& powder, SizeDistribution& psd_out, std::uint64_t& seed, std::size_t& particles, Material& material) {
+  material.density = powder.number("density", 4430, 0, 1e5, true, false, "kg/m^3");
+  particles = powder.integer("particles", particles, 1, 5'000'000);
+  seed = powder.integer("seed", seed, 0, std::numeric_limits<std::uint64_t>::max());
+  Reader psd = powder.object("size_distribution");
+  psd_out.median_diameter = psd.number("median_diameter", 34e-6, 0, 1e-2, true, false, "m");
+  psd_out.sigma = psd.number("sigma", 0.3076, 0, 3);
+  psd_out.min_diameter = psd.number("min_diameter", 20e-6, 0, 1e-2, true, false, "m");
+  psd_out.max_diameter = psd.number("max_diameter", 44e-6, 0, 1e-2, true, false, "m");
+  psd_out.clamp = psd.choice("truncation", "reject", {"reject", "clamp"}) == "clamp";
+  psd.finish();
+  powder.finish();
+}
+
+void read_numerics(Reader& numerics, SimulationOptions& o) {
+  o.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
+  o.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
+  o.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
+  o.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
+  o.max_relative_overlap = numerics.number("max_relative_overlap", o.max_relative_overlap, 0, 10, true);
+  numerics.finish();
+}
+
 }  // namespace
+
+PackingSpec parse_packing_spec(const json& j) {
+  std::vector<FieldError> errors;
+  PackingSpec s;
+  Reader root(&j, "", errors);
+  root.choice("kind", "packing", {"packing"});
+  root.integer("version", 1, 1, 1);
+  root.declare("name");
+  root.declare("description");
+  Reader powder = root.object("powder");
+  read_powder(powder, s.size_distribution, s.seed, s.particles, s.material);
+  Reader contact = root.object("contact");
+  s.particle_particle = read_law(contact, paper_reference_law(), true);
+  contact.finish();
+  Reader substrate = root.object("substrate");
+  s.particle_substrate = read_law(substrate, s.particle_particle, false);
+  substrate.finish();
+  Reader box = root.object("box");
+  s.box_length = box.number("length", s.box_length, 0, 0.1, true, false, "m (periodic x)");
+  s.box_width = box.number("width", s.box_width, 0, 0.1, true, false, "m (periodic y)");
+  box.finish();
+  Reader proc = root.object("process");
+  s.settle_speed = proc.number("settle_speed", s.settle_speed, 0, 10, true, false, "m/s");
+  s.max_settle_time = proc.number("max_settle_time", s.max_settle_time, 0, 100, true, false, "s");
+  proc.finish();
+  Reader met = root.object("metrics");
+  s.bin_height = met.number("bin_height", s.bin_height, 0, 1e-2, true, false, "m");
+  met.finish();
+  Reader numerics = root.object("numerics");
+  read_numerics(numerics, s.options);
+  root.finish();
+  if (errors.empty()) errors = validate(s);
+  if (!errors.empty()) throw InvalidScene(std::move(errors));
+  return s;
+}
+
+nlohmann::json packing_json(const PackingResult& r, const RunInfo& run) {
+  json profile = json::array();
+  for (const auto& b : r.profile) profile.push_back({{"z_min", b.z_min}, {"z_max", b.z_max}, {"packing_fraction", b.packing_fraction}});
+  return {{"bulk_packing_fraction", r.bulk_packing_fraction},
+          {"bed_height", r.bed_height},
+          {"coordination_number", r.coordination_number},
+          {"profile", profile},
+          {"particles", {{"total", r.particles.size()}}},
+          {"warnings", r.warnings},
+          {"run", {{"steps", r.steps}, {"time_step", r.time_step}, {"simulated_time", r.simulated_time},
+                   {"wall_time", run.wall_time}, {"threads", r.threads}, {"version", RECOAT_VERSION}}},
+          {"units", "SI (m, s); packing fractions dimensionless"}};
+}
 
 std::string spec_kind(const json& j) {
   if (!j.is_object()) throw InvalidScene({{"(document)", show(j), "an object"}});
   if (!j.contains("kind")) return "recoating";
   const json& k = j["kind"];
-  if (k.is_string() && (k == "recoating" || k == "custom")) return k.get<std::string>();
-  throw InvalidScene({{"kind", show(k), "one of \"recoating\", \"custom\" (\"packing\" is planned)"}});
+  if (k.is_string() && (k == "recoating" || k == "custom" || k == "packing")) return k.get<std::string>();
+  throw InvalidScene({{"kind", show(k), "one of \"recoating\", \"packing\", \"custom\""}});
 }
 
 CustomSpec parse_custom_spec(const json& j) {
@@ -240,12 +312,7 @@ CustomSpec parse_custom_spec(const json& j) {
   c.snapshot_interval = out.number("interval", 0.0, 0, 1e3, false, false, "s (0: start and end only)");
   out.finish();
   Reader numerics = root.object("numerics");
-  c.options.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
-  c.options.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
-  c.options.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
-  c.options.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
-  c.options.max_relative_overlap = numerics.number("max_relative_overlap", c.options.max_relative_overlap, 0, 10, true);
-  numerics.finish();
+  read_numerics(numerics, c.options);
   root.finish();
   if (errors.empty()) errors = validate(c.scene, c.options);  // the engine's checks, same paths
   if (!errors.empty()) throw InvalidScene(std::move(errors));
@@ -260,17 +327,7 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   root.integer("version", 1, 1, 1);
 
   Reader powder = root.object("powder");
-  s.material.density = powder.number("density", 4430, 0, 1e5, true, false, "kg/m^3");
-  s.particles = powder.integer("particles", s.particles, 1, 5'000'000);
-  s.seed = powder.integer("seed", s.seed, 0, std::numeric_limits<std::uint64_t>::max());
-  Reader psd = powder.object("size_distribution");
-  s.size_distribution.median_diameter = psd.number("median_diameter", 34e-6, 0, 1e-2, true, false, "m");
-  s.size_distribution.sigma = psd.number("sigma", 0.3076, 0, 3);
-  s.size_distribution.min_diameter = psd.number("min_diameter", 20e-6, 0, 1e-2, true, false, "m");
-  s.size_distribution.max_diameter = psd.number("max_diameter", 44e-6, 0, 1e-2, true, false, "m");
-  s.size_distribution.clamp = psd.choice("truncation", "reject", {"reject", "clamp"}) == "clamp";
-  psd.finish();
-  powder.finish();
+  read_powder(powder, s.size_distribution, s.seed, s.particles, s.material);
 
   // k_N follows the particle surface energy unless given (model.md section 3); walls share it.
   Reader contact = root.object("contact");
@@ -317,12 +374,7 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   met.finish();
 
   Reader numerics = root.object("numerics");
-  s.options.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
-  s.options.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
-  s.options.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
-  s.options.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
-  s.options.max_relative_overlap = numerics.number("max_relative_overlap", s.options.max_relative_overlap, 0, 10, true);
-  numerics.finish();
+  read_numerics(numerics, s.options);
   root.declare("name");
   root.declare("description");
   root.finish();

@@ -58,3 +58,24 @@ set +e; wait "$pid"; rc=$?; set -e
 [ "$rc" -eq 130 ] || { echo "interrupted run: exit $rc, expected 130"; exit 1; }
 [ -z "$(ls -A "$tmp/interrupted" 2>/dev/null)" ] || { echo "interrupted run left files:"; ls -la "$tmp/interrupted"; exit 1; }
 echo "interrupt check passed"
+# The packing kind: the profile integrated over height holds exactly the particles' volume above
+# the substrate.
+"$recoat" run "$examples/packing.json" -o "$tmp/packing" --threads 1 > /dev/null 2>&1
+/usr/bin/python3 - "$tmp/packing" <<'PY'
+import csv, json, math, sys
+d = sys.argv[1]
+m = json.load(open(f"{d}/metrics.json"))
+assert 0.3 < m["bulk_packing_fraction"] < 0.74, m["bulk_packing_fraction"]
+volume = 0.0
+for row in csv.DictReader(open(f"{d}/particles.csv")):
+    r, z = float(row["r"]), float(row["z"])
+    volume += 4 / 3 * math.pi * r ** 3
+    if z < r:  # the part pressed into the substrate (adhesive overlap) lies below every bin
+        h = r - z
+        volume -= math.pi * h * h * (3 * r - h) / 3
+area = 0.8e-3 * 0.8e-3
+integral = sum(b["packing_fraction"] * (b["z_max"] - b["z_min"]) * area for b in m["profile"])
+assert abs(integral / volume - 1) < 1e-6, (integral, volume)
+assert all(0 <= b["packing_fraction"] < 0.74 for b in m["profile"])
+PY
+echo "packing kind check passed"

@@ -17,14 +17,17 @@ for s in (spec_schema, metrics_schema):
     jsonschema.Draft202012Validator.check_schema(s)
 custom_schema = json.loads((schemas / "custom-spec.schema.json").read_text())
 jsonschema.Draft202012Validator.check_schema(custom_schema)
+packing_schema = json.loads((schemas / "packing-spec.schema.json").read_text())
+jsonschema.Draft202012Validator.check_schema(packing_schema)
 spec = jsonschema.Draft202012Validator(spec_schema)
-custom = jsonschema.Draft202012Validator(custom_schema)
+by_kind = {"custom": jsonschema.Draft202012Validator(custom_schema),
+           "packing": jsonschema.Draft202012Validator(packing_schema)}
 failures = []
 
 # 1. Every example validates against the schema and the parser.
 for f in sorted(examples.glob("*.json")):
     doc = json.loads(f.read_text())
-    errors = list((custom if doc.get("kind") == "custom" else spec).iter_errors(doc))
+    errors = list(by_kind.get(doc.get("kind"), spec).iter_errors(doc))
     if errors:
         failures.append(f"{f.name}: schema: {errors[0].message}")
     r = subprocess.run([recoat, "validate", f], capture_output=True, text=True)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "recoat/custom_run.hpp"
+#include "recoat/packing_run.hpp"
 #include "recoat/recoating.hpp"
 
 namespace recoat {
@@ -21,6 +22,9 @@ std::string spec_kind(const nlohmann::json& spec);
 // The `custom` kind: explicit particles, walls, gravity, duration (schemas/custom-spec.schema.json).
 CustomSpec parse_custom_spec(const nlohmann::json& spec);
 nlohmann::json custom_json(const CustomResult& result, const struct RunInfo& run);
+// The `packing` kind: pour, settle, packing fraction against height (schemas/packing-spec.schema.json).
+PackingSpec parse_packing_spec(const nlohmann::json& spec);
+nlohmann::json packing_json(const PackingResult& result, const struct RunInfo& run);
 
 struct RunInfo {
   double wall_time = 0.0;  // [s]
