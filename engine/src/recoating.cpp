@@ -148,11 +148,22 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   const double dt = sim.time_step();
   constexpr std::size_t kStages = 5;
   std::size_t stage = 0;
+  const char* stage_name = "settle";
+  double next_snapshot = s.snapshot_interval;
+  // Timed snapshots, checked between chunks of at most 500 steps (2 ms at the default step).
+  auto maybe_snapshot = [&] {
+    if (s.snapshot_interval <= 0) return;
+    while (sim.time() >= next_snapshot) {
+      out.snapshots.push_back({std::string(stage_name) + " (timed)", sim.time(), sim.snapshot()});
+      next_snapshot += s.snapshot_interval;
+    }
+  };
   auto report = [&](const char* name, double fraction) {
     if (progress && !progress({name, std::clamp(fraction, 0.0, 1.0), stage, kStages})) throw Cancelled();
   };
   // Settle until the rms speed is below settle_speed, checked every `chunk` steps.
   auto settle = [&](const char* name) {
+    stage_name = name;
     const std::uint64_t chunk = 500, limit = static_cast<std::uint64_t>(s.max_settle_time / dt);
     const double start = std::max(rms_speed(sim, s.material.density), 10 * s.settle_speed);
     for (std::uint64_t done = 0;; done += chunk) {
@@ -166,16 +177,19 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
         break;
       }
       sim.run(chunk);
+      maybe_snapshot();
     }
     report(name, 1.0);
     if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
     ++stage;
   };
   auto move_wall = [&](const char* name, std::size_t wall, const Vec3& velocity, double distance) {
+    stage_name = name;
     sim.set_wall_velocity(wall, velocity);
     const auto steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * dt)));
     sim.run(steps, [&](const Progress& p) {
       report(name, p.fraction());
+      maybe_snapshot();
       return true;
     }, 500);
     sim.set_wall_velocity(wall, Vec3::Zero());

@@ -373,6 +373,10 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   s.metrics.empty_bin_threshold = met.number("empty_bin_threshold", s.metrics.empty_bin_threshold, 0, 1);
   met.finish();
 
+  Reader output = root.object("output");
+  s.stage_snapshots = output.boolean("stage_snapshots", true);
+  s.snapshot_interval = output.number("snapshot_interval", 0.0, 0, 100, false, false, "s of simulated time (0: none)");
+  output.finish();
   Reader numerics = root.object("numerics");
   read_numerics(numerics, s.options);
   root.declare("name");

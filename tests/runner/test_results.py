@@ -17,7 +17,8 @@ recoat, schemas = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
 spec = {"powder": {"particles": 900, "seed": 3}, "contact": {"surface_energy": 0.0},
         "bed": {"length": 1e-3, "width": 0.3e-3, "nominal_thickness": 100e-6, "reservoir_length": 1e-3,
                 "overflow_length": 0.5e-3},
-        "blade": {"speed": 0.02}, "metrics": {"window": {"x0": 0.2e-3, "x1": 0.8e-3}}}
+        "blade": {"speed": 0.02}, "metrics": {"window": {"x0": 0.2e-3, "x1": 0.8e-3}},
+        "output": {"snapshot_interval": 0.05}}
 with tempfile.TemporaryDirectory() as d:
     d = pathlib.Path(d)
     (d / "spec.json").write_text(json.dumps(spec))
@@ -42,9 +43,16 @@ with tempfile.TemporaryDirectory() as d:
         n = final["id"].shape[0]
         assert final["position"].shape == (n, 3) and final["radius"].shape == (n,)
         assert final["position"].attrs["units"] == b"m" or final["position"].attrs["units"] == "m"
-        stages = [h["particles"][k].attrs["stage"] for k in sorted(h["particles"])]
+        groups = sorted(h["particles"])
+        stages = [h["particles"][k].attrs["stage"] for k in groups]
         stages = [s.decode() if isinstance(s, bytes) else s for s in stages]
-        assert stages == ["settle", "dose", "settle_dose", "spread", "settle_layer"], stages
+        assert [s for s in stages if "timed" not in s] == ["settle", "dose", "settle_dose", "spread", "settle_layer"], stages
+        timed = [h["particles"][k].attrs["time"] for k, s in zip(groups, stages) if "timed" in s]
+        times = [h["particles"][k].attrs["time"] for k in groups]
+        assert times == sorted(times), times  # snapshots in time order
+        total = metrics["run"]["simulated_time"]
+        assert len(timed) == int(total / 0.05), (len(timed), total)  # one every 50 ms
+        assert all(abs(t - 0.05 * (i + 1)) < 0.0021 for i, t in enumerate(timed)), timed  # within a 500-step chunk
         # Every sidecar DataItem points at a dataset of the declared shape.
         for xmf in out.glob("*.xmf"):
             for item in ET.parse(xmf).iter("DataItem"):

@@ -66,6 +66,7 @@ struct RecoatingSpec {
   LayerMetricsOptions metrics;
   SimulationOptions options;
   bool stage_snapshots = true;  // keep the particles at the end of every stage (result files)
+  double snapshot_interval = 0;  // [s] also keep them every this much simulated time (0: never)
 };
 
 struct RecoatingStage {
