@@ -83,7 +83,7 @@ class ProgressView {
  public:
   ProgressView() : tty_(isatty(STDERR_FILENO)), start_(std::chrono::steady_clock::now()) {}
   bool update(const RecoatingStage& s) {
-    const double overall = (s.index + s.fraction) / s.count;
+    const double overall = s.overall > 0 ? s.overall : (s.index + s.fraction) / s.count;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = overall > 0.02 ? elapsed * (1 - overall) / overall : -1;
     char eta_text[32] = "--";

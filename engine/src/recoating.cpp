@@ -158,12 +158,31 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
       next_snapshot += s.snapshot_interval;
     }
   };
+  // Steps expected per stage for the overall fraction: settles start at max_settle_time / 4 and
+  // later ones take the first settle's count; dose and spread are set when they are computed.
+  const double travel = (s.bed_length + l.w + s.blade_travel_past_bed) - (l.xr0 - s.blade_thickness);
+  double expected[kStages] = {0.25 * s.max_settle_time / dt, 0.0, 0.25 * s.max_settle_time / dt,
+                              travel / (s.blade_speed * dt), 0.25 * s.max_settle_time / dt};
+  expected[1] = 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length / (s.piston_speed * dt);
+  double done_before = 0;  // steps of the finished stages
   auto report = [&](const char* name, double fraction) {
-    if (progress && !progress({name, std::clamp(fraction, 0.0, 1.0), stage, kStages})) throw Cancelled();
+    fraction = std::clamp(fraction, 0.0, 1.0);
+    double total = done_before;
+    for (std::size_t k = stage; k < kStages; ++k) total += expected[k];
+    const double now = done_before + fraction * expected[stage];
+    if (progress && !progress({name, fraction, stage, kStages, total > 0 ? std::min(1.0, now / total) : 0.0}))
+      throw Cancelled();
+  };
+  auto finish_stage = [&](std::uint64_t steps_at_start) {
+    const double steps = double(sim.steps_done() - steps_at_start);
+    if (stage == 0) expected[2] = expected[4] = std::max(steps, 1.0);  // later settles ~ the first
+    done_before += steps;
+    expected[stage] = steps;
   };
   // Settle until the rms speed is below settle_speed, checked every `chunk` steps.
   auto settle = [&](const char* name) {
     stage_name = name;
+    const std::uint64_t at_start = sim.steps_done();
     const std::uint64_t chunk = 500, limit = static_cast<std::uint64_t>(s.max_settle_time / dt);
     const double start = std::max(rms_speed(sim, s.material.density), 10 * s.settle_speed);
     for (std::uint64_t done = 0;; done += chunk) {
@@ -179,14 +198,18 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
       sim.run(chunk);
       maybe_snapshot();
     }
+    expected[stage] = std::max(expected[stage], double(sim.steps_done() - at_start));
     report(name, 1.0);
     if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
+    finish_stage(at_start);
     ++stage;
   };
   auto move_wall = [&](const char* name, std::size_t wall, const Vec3& velocity, double distance) {
     stage_name = name;
+    const std::uint64_t at_start = sim.steps_done();
     sim.set_wall_velocity(wall, velocity);
     const auto steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * dt)));
+    expected[stage] = double(steps);
     sim.run(steps, [&](const Progress& p) {
       report(name, p.fraction());
       maybe_snapshot();
@@ -194,6 +217,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
     }, 500);
     sim.set_wall_velocity(wall, Vec3::Zero());
     if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
+    finish_stage(at_start);
     ++stage;
   };
 
@@ -217,7 +241,6 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
     move_wall("dose", kPiston, Vec3(0, 0, s.piston_speed), std::max(dose, 0.0));
   }
   settle("settle_dose");
-  const double travel = (s.bed_length + l.w + s.blade_travel_past_bed) - (l.xr0 - s.blade_thickness);
   move_wall("spread", kBlade, Vec3(s.blade_speed, 0, 0), travel);
   settle("settle_layer");
 

@@ -47,6 +47,14 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
     if (st.fraction == 1.0 && (finished.empty() || finished.back() != st.name)) finished.push_back(st.name);
   EXPECT_EQ(finished, (std::vector<std::string>{"settle", "dose", "settle_dose", "spread", "settle_layer"}));
   EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end(), [](auto& x, auto& y) { return x.index < y.index; }));
+  // The overall fraction ends at 1 and rises through the spread, whose length is known.
+  EXPECT_DOUBLE_EQ(seen.back().overall, 1.0);
+  std::vector<double> spread;
+  for (const auto& st : seen)
+    if (st.name == "spread") spread.push_back(st.overall);
+  ASSERT_GT(spread.size(), 10u);
+  EXPECT_TRUE(std::is_sorted(spread.begin(), spread.end()));
+  EXPECT_GT(spread.back() - spread.front(), 0.3);  // the spread is most of the run's steps
 
   // The same spec again gives identical metrics.
   const RecoatingResult b = run_recoating(spec);

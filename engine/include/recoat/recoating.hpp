@@ -74,6 +74,9 @@ struct RecoatingStage {
   double fraction;    // 0..1 within the stage
   std::size_t index;  // 0..stage_count-1
   std::size_t count;
+  // 0..1 of the whole run by time steps: the dose and spread steps are known in advance, the
+  // settles after the first are estimated from it (so this can step when an estimate is off).
+  double overall = 0.0;
 };
 // Return false to cancel (the run then throws Cancelled).
 using RecoatingProgress = std::function<bool(const RecoatingStage&)>;
