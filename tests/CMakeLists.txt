@@ -40,6 +40,8 @@ add_test(NAME schemas.contract COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_D
          ${PROJECT_SOURCE_DIR}/schemas ${PROJECT_SOURCE_DIR}/examples $<TARGET_FILE:recoat>)
 set_tests_properties(schemas.contract PROPERTIES LABELS schemas TIMEOUT 120)
 
+# Where ParaView is installed (not in CI), the results test also opens the sidecars in it.
+find_program(RECOAT_PVBATCH pvbatch)
 add_test(NAME runner.results COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_results.py $<TARGET_FILE:recoat>
-         ${PROJECT_SOURCE_DIR}/schemas)
+         ${PROJECT_SOURCE_DIR}/schemas $<$<BOOL:${RECOAT_PVBATCH}>:${RECOAT_PVBATCH}>)
 set_tests_properties(runner.results PROPERTIES LABELS runner TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")

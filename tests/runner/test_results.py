@@ -1,7 +1,7 @@
 """recoat run end to end on a tiny bed: exit code, metrics.json against its schema, result.h5
 contents, and every XDMF sidecar reference resolving to an HDF5 dataset of the stated shape.
 
-usage: test_results.py RECOAT_BINARY SCHEMAS_DIR
+usage: test_results.py RECOAT_BINARY SCHEMAS_DIR [PVBATCH]
 """
 import json
 import pathlib
@@ -75,4 +75,9 @@ with tempfile.TemporaryDirectory() as d:
     assert r.returncode == 0, r.stderr
     for png in ("layer-top.png", "layer-side.png", "packing_fraction.png", "surface_profile.png"):
         assert (out / png).stat().st_size > 10000, png  # a real picture, not an empty canvas
+    if len(sys.argv) > 3:  # pvbatch given: open the sidecars in ParaView too
+        r = subprocess.run([sys.argv[3], str(pathlib.Path(__file__).with_name("test_paraview.py")), out],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout + r.stderr
+        print(r.stdout.strip().splitlines()[-1])
 print("recoat run results check passed")
