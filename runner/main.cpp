@@ -113,18 +113,27 @@ class ProgressView {
   int last_decile_ = -1;
 };
 
-// `custom`: the trajectory (trajectory.h5 + .xmf) and the diagnostics of every frame.
-int run_custom_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
-  CustomSpec spec = parse_custom_spec(doc);
-  if (threads >= 0) spec.options.threads = threads;
+// Prepares the output folder and Ctrl-C handling, runs work(progress view) and times it.
+template <class Work>
+auto timed_run(const std::string& out, Work&& work) {
   fs::create_directories(out);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   ProgressView view;
   const auto t0 = std::chrono::steady_clock::now();
-  const CustomResult r = run_custom(spec, [&](double f) { return view.update({"run", f, 0, 1}); });
+  auto result = work(view);
   RunInfo info;
   info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::pair{std::move(result), info};
+}
+
+// `custom`: the trajectory (trajectory.h5 + .xmf) and the diagnostics of every frame.
+int run_custom_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
+  CustomSpec spec = parse_custom_spec(doc);
+  if (threads >= 0) spec.options.threads = threads;
+  const auto [r, info] = timed_run(out, [&](ProgressView& view) {
+    return run_custom(spec, [&](double f) { return view.update({"run", f, 0, 1}); });
+  });
   write_trajectory_files(out, r, text);
   write_atomically(out, "diagnostics.json", custom_json(r, info).dump(2) + "\n");
   write_atomically(out, "particles.csv", csv_particles(r.frames.back().particles));
@@ -137,14 +146,9 @@ int run_custom_kind(const nlohmann::json& doc, const std::string& text, const st
 int run_packing_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
   PackingSpec spec = parse_packing_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
-  fs::create_directories(out);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  ProgressView view;
-  const auto t0 = std::chrono::steady_clock::now();
-  const PackingResult r = run_packing(spec, [&](double f) { return view.update({"settle", f, 0, 1}); });
-  RunInfo info;
-  info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto [r, info] = timed_run(out, [&](ProgressView& view) {
+    return run_packing(spec, [&](double f) { return view.update({"settle", f, 0, 1}); });
+  });
   CustomResult frame;
   frame.frames.push_back({r.simulated_time, r.particles, {}, {}});
   write_trajectory_files(out, frame, text);
@@ -178,14 +182,9 @@ int cmd_run(int argc, char** argv) {
   if (spec_kind(doc) == "packing") return run_packing_kind(doc, spec_text, out, threads);
   RecoatingSpec spec = parse_recoating_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
-  fs::create_directories(out);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  ProgressView view;
-  const auto t0 = std::chrono::steady_clock::now();
-  const RecoatingResult r = run_recoating(spec, [&](const RecoatingStage& s) { return view.update(s); });
-  RunInfo info;
-  info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto [r, info] = timed_run(out, [&](ProgressView& view) {
+    return run_recoating(spec, [&](const RecoatingStage& s) { return view.update(s); });
+  });
   info.threads = r.threads;
   write_atomically(out, "particles.csv", csv_particles(r.final_particles));
   write_result_files(out, r, spec_text);

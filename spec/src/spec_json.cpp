@@ -172,6 +172,24 @@ void read_powder(Reader& powder, SizeDistribution& psd_out, std::uint64_t& seed,
   powder.finish();
 }
 
+// "kind", "version", "name", "description": the header every kind shares.
+void read_header(Reader& root, const char* kind) {
+  root.choice("kind", kind, {kind});
+  root.integer("version", 1, 1, 1);
+  root.declare("name");
+  root.declare("description");
+}
+
+// "contact" (k_N follows its surface energy unless given) and "substrate" (copies "contact").
+void read_particle_and_substrate_laws(Reader& root, ContactLaw& particle, std::optional<ContactLaw>& substrate) {
+  Reader contact = root.object("contact");
+  particle = read_law(contact, paper_reference_law(), true);
+  contact.finish();
+  Reader sub = root.object("substrate");
+  substrate = read_law(sub, particle, false);
+  sub.finish();
+}
+
 void read_numerics(Reader& numerics, SimulationOptions& o) {
   o.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
   o.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
@@ -187,18 +205,10 @@ PackingSpec parse_packing_spec(const json& j) {
   std::vector<FieldError> errors;
   PackingSpec s;
   Reader root(&j, "", errors);
-  root.choice("kind", "packing", {"packing"});
-  root.integer("version", 1, 1, 1);
-  root.declare("name");
-  root.declare("description");
+  read_header(root, "packing");
   Reader powder = root.object("powder");
   read_powder(powder, s.size_distribution, s.seed, s.particles, s.material);
-  Reader contact = root.object("contact");
-  s.particle_particle = read_law(contact, paper_reference_law(), true);
-  contact.finish();
-  Reader substrate = root.object("substrate");
-  s.particle_substrate = read_law(substrate, s.particle_particle, false);
-  substrate.finish();
+  read_particle_and_substrate_laws(root, s.particle_particle, s.particle_substrate);
   Reader box = root.object("box");
   s.box_length = box.number("length", s.box_length, 0, 0.1, true, false, "m (periodic x)");
   s.box_width = box.number("width", s.box_width, 0, 0.1, true, false, "m (periodic y)");
@@ -244,10 +254,7 @@ CustomSpec parse_custom_spec(const json& j) {
   std::vector<FieldError> errors;
   CustomSpec c;
   Reader root(&j, "", errors);
-  root.choice("kind", "custom", {"custom"});
-  root.integer("version", 1, 1, 1);
-  root.declare("name");
-  root.declare("description");
+  read_header(root, "custom");
   Scene& s = c.scene;
   Reader dom = root.object("domain");
   s.domain.lo = dom.vec3("lo", Vec3::Zero());
@@ -323,19 +330,13 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   std::vector<FieldError> errors;
   RecoatingSpec s;
   Reader root(&j, "", errors);
-  root.choice("kind", "recoating", {"recoating"});  // "packing" and "custom" are still to come
-  root.integer("version", 1, 1, 1);
+  read_header(root, "recoating");
 
   Reader powder = root.object("powder");
   read_powder(powder, s.size_distribution, s.seed, s.particles, s.material);
 
   // k_N follows the particle surface energy unless given (model.md section 3); walls share it.
-  Reader contact = root.object("contact");
-  s.particle_particle = read_law(contact, paper_reference_law(), true);
-  contact.finish();
-  Reader substrate = root.object("substrate");
-  s.particle_substrate = read_law(substrate, s.particle_particle, false);
-  substrate.finish();
+  read_particle_and_substrate_laws(root, s.particle_particle, s.particle_substrate);
   Reader blade = root.object("blade");
   s.blade_speed = blade.number("speed", s.blade_speed, 0, 10, true, false, "m/s");
   s.blade_gap = blade.number("gap", s.blade_gap, 0, 1e-2, false, false, "m");
@@ -379,8 +380,6 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   output.finish();
   Reader numerics = root.object("numerics");
   read_numerics(numerics, s.options);
-  root.declare("name");
-  root.declare("description");
   root.finish();
 
   if (errors.empty()) errors = validate(s);  // cross-field checks of the engine

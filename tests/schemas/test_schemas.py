@@ -96,7 +96,5 @@ with tempfile.TemporaryDirectory() as d:
     for e in jsonschema.Draft202012Validator(metrics_schema).iter_errors(json.loads((pathlib.Path(d) / "metrics.json").read_text())):
         failures.append(f"analyze metrics.json violates the schema: {e.message}")
 
-if failures:
-    print("\n".join(failures))
-    sys.exit(1)
+assert not failures, "\n".join(failures)
 print("schemas agree with the examples, the invalid examples and the parser")
