@@ -162,25 +162,43 @@ std::string field_xmf(const std::vector<std::pair<std::string, std::string>>& fi
   return x.str();
 }
 
+// Writes dst through a temporary file: header attributes, then body(file), then close and
+// rename; on any failure the temporary is removed and nothing appears under dst.
+template <class Body>
+void write_h5_atomically(const fs::path& dst, const std::string& units, const std::string& spec_json, Body&& body) {
+  const fs::path tmp = dst.parent_path() / ("." + dst.filename().string() + ".tmp");
+  const hid_t file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate");
+  try {
+    string_attribute(file, "units", units);
+    string_attribute(file, "producer", std::string("recoat ") + RECOAT_VERSION);
+    string_attribute(file, "spec", spec_json);
+    body(file);
+  } catch (...) {
+    H5Fclose(file);
+    fs::remove(tmp);
+    throw;
+  }
+  if (H5Fclose(file) < 0) {
+    fs::remove(tmp);
+    throw std::runtime_error("HDF5: closing " + tmp.string() + " failed");
+  }
+  fs::rename(tmp, dst);
+}
+
 }  // namespace
 
 void write_result_files(const fs::path& dir, const RecoatingResult& r, const std::string& spec_json) {
   fs::create_directories(dir);
-  const fs::path tmp = dir / ".result.h5.tmp";
-  const hid_t file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate");
-  try {
-    string_attribute(file, "units", "SI: m, s, kg, rad; packing fractions dimensionless");
-    string_attribute(file, "producer", std::string("recoat ") + RECOAT_VERSION);
-    string_attribute(file, "spec", spec_json);
+  std::vector<std::pair<double, std::size_t>> steps;
+  const LayerMetrics& m = r.metrics;
+  write_h5_atomically(dir / "result.h5", "SI: m, s, kg, rad; packing fractions dimensionless", spec_json, [&](hid_t file) {
     const hid_t fields = checked(H5Gcreate2(file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
-    const LayerMetrics& m = r.metrics;
     write_field(fields, "surface_profile", m.surface_profile, "m", "z_int: highest ray per cell, above the bed floor");
     write_field(fields, "packing_fraction", m.packing_fraction, "", "Phi_t: packing fraction per bin over t");
     write_field(fields, "packing_fraction_nominal", m.packing_fraction_nominal, "", "Phi_t0: packing fraction per bin over t0");
     H5Gclose(fields);
     write_particles(file, "final", r.final_particles, r.simulated_time);
     const hid_t parts = checked(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
-    std::vector<std::pair<double, std::size_t>> steps;
     if (r.snapshots.empty()) {
       write_particles(parts, step_name(0).c_str(), r.final_particles, r.simulated_time);
       steps.emplace_back(r.simulated_time, r.final_particles.size());
@@ -193,46 +211,29 @@ void write_result_files(const fs::path& dir, const RecoatingResult& r, const std
       steps.emplace_back(r.snapshots[k].time, r.snapshots[k].particles.size());
     }
     H5Gclose(parts);
-    check(H5Fclose(file), "H5Fclose");
-    fs::rename(tmp, dir / "result.h5");
-    write_text(dir / "result-particles.xmf", particles_xmf(steps));
-    const double t0 = m.nominal_thickness > 0 ? m.nominal_thickness : 1.0;
-    write_text(dir / "result-profile.xmf",
-               field_xmf({{"surface_profile", "/fields/surface_profile/value"}}, m.surface_profile, 0.0, t0));
-    write_text(dir / "result-packing.xmf",
-               field_xmf({{"packing_fraction", "/fields/packing_fraction/value"},
-                          {"packing_fraction_nominal", "/fields/packing_fraction_nominal/value"}},
-                         m.packing_fraction, 0.0, t0));
-  } catch (...) {
-    H5Fclose(file);
-    fs::remove(tmp);
-    throw;
-  }
+  });
+  write_text(dir / "result-particles.xmf", particles_xmf(steps));
+  const double t0 = m.nominal_thickness > 0 ? m.nominal_thickness : 1.0;
+  write_text(dir / "result-profile.xmf",
+             field_xmf({{"surface_profile", "/fields/surface_profile/value"}}, m.surface_profile, 0.0, t0));
+  write_text(dir / "result-packing.xmf",
+             field_xmf({{"packing_fraction", "/fields/packing_fraction/value"},
+                        {"packing_fraction_nominal", "/fields/packing_fraction_nominal/value"}},
+                       m.packing_fraction, 0.0, t0));
 }
 
 void write_trajectory_files(const fs::path& dir, const CustomResult& r, const std::string& spec_json) {
   fs::create_directories(dir);
-  const fs::path tmp = dir / ".trajectory.h5.tmp";
-  const hid_t file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate");
-  try {
-    string_attribute(file, "units", "SI: m, s, kg, rad");
-    string_attribute(file, "producer", std::string("recoat ") + RECOAT_VERSION);
-    string_attribute(file, "spec", spec_json);
+  std::vector<std::pair<double, std::size_t>> steps;
+  write_h5_atomically(dir / "trajectory.h5", "SI: m, s, kg, rad", spec_json, [&](hid_t file) {
     const hid_t parts = checked(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
-    std::vector<std::pair<double, std::size_t>> steps;
     for (std::size_t k = 0; k < r.frames.size(); ++k) {
       write_particles(parts, step_name(k).c_str(), r.frames[k].particles, r.frames[k].time);
       steps.emplace_back(r.frames[k].time, r.frames[k].particles.size());
     }
     H5Gclose(parts);
-    check(H5Fclose(file), "H5Fclose");
-    fs::rename(tmp, dir / "trajectory.h5");
-    write_text(dir / "trajectory-particles.xmf", particles_xmf(steps, "trajectory.h5"));
-  } catch (...) {
-    H5Fclose(file);
-    fs::remove(tmp);
-    throw;
-  }
+  });
+  write_text(dir / "trajectory-particles.xmf", particles_xmf(steps, "trajectory.h5"));
 }
 
 void read_particles_h5(const fs::path& path, std::vector<Vec3>& centres, std::vector<double>& radii) {
