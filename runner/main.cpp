@@ -22,6 +22,7 @@
 #include <string>
 
 #include "recoat/result_file.hpp"
+#include "recoat/run_spec.hpp"
 #include "recoat/spec_json.hpp"
 
 namespace fs = std::filesystem;
@@ -51,55 +52,34 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
-// Writes `content` to dir/name through a temporary file and a rename.
-void write_atomically(const fs::path& dir, const std::string& name, const std::string& content) {
-  const fs::path tmp = dir / ("." + name + ".tmp"), dst = dir / name;
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, dst);
-}
-
 void print_errors(const InvalidScene& e) {
   std::fprintf(stderr, "invalid spec (%zu problem%s):\n", e.errors().size(), e.errors().size() == 1 ? "" : "s");
   for (const auto& f : e.errors())
     std::fprintf(stderr, "  %s = %s  (allowed: %s)\n", f.field.c_str(), f.value.c_str(), f.allowed.c_str());
 }
 
-std::string csv_particles(const ParticleSnapshot& p) {
-  std::ostringstream s;
-  s.precision(10);
-  s << "id,x,y,z,r,vx,vy,vz\n";
-  for (std::size_t i = 0; i < p.size(); ++i)
-    s << p.id[i] << ',' << p.position[i].x() << ',' << p.position[i].y() << ',' << p.position[i].z() << ','
-      << p.radius[i] << ',' << p.velocity[i].x() << ',' << p.velocity[i].y() << ',' << p.velocity[i].z() << '\n';
-  return s.str();
-}
-
 // Progress: a bar redrawn in place on a terminal, plain lines every 10 % otherwise.
 class ProgressView {
  public:
   ProgressView() : tty_(isatty(STDERR_FILENO)), start_(std::chrono::steady_clock::now()) {}
-  bool update(const RecoatingStage& s) {
-    const double overall = s.overall > 0 ? s.overall : (s.index + s.fraction) / s.count;
+  bool update(const RunProgress& s) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double eta = overall > 0.02 ? elapsed * (1 - overall) / overall : -1;
+    const double eta = s.overall > 0.02 ? elapsed * (1 - s.overall) / s.overall : -1;
     char eta_text[32] = "--";
     if (eta >= 0) std::snprintf(eta_text, sizeof eta_text, "%.0f s", eta);
     if (tty_) {
-      const int width = 30, filled = static_cast<int>(overall * width);
+      const int width = 30, filled = static_cast<int>(s.overall * width);
       std::fprintf(stderr, "\r[%-*s] %3.0f%%  stage %zu/%zu %-12s %3.0f%%  elapsed %.0f s  ETA %s   ", width,
-                   std::string(filled, '#').c_str(), 100 * overall, s.index + 1, s.count, s.name.c_str(),
-                   100 * s.fraction, elapsed, eta_text);
-      if (s.index + 1 == s.count && s.fraction >= 1.0) std::fputc('\n', stderr);
+                   std::string(filled, '#').c_str(), 100 * s.overall, s.stage_index + 1, s.stage_count,
+                   s.stage.c_str(), 100 * s.fraction, elapsed, eta_text);
+      if (s.stage_index + 1 == s.stage_count && s.fraction >= 1.0) std::fputc('\n', stderr);
     } else {
       const int decile = static_cast<int>(s.fraction * 10);
-      if (s.name != last_stage_ || decile > last_decile_) {
+      if (s.stage != last_stage_ || decile > last_decile_) {
         std::fprintf(stderr, "progress: stage %zu/%zu %s %.0f%% (overall %.0f%%, elapsed %.0f s, ETA %s)\n",
-                     s.index + 1, s.count, s.name.c_str(), 100 * s.fraction, 100 * overall, elapsed, eta_text);
-        last_stage_ = s.name;
+                     s.stage_index + 1, s.stage_count, s.stage.c_str(), 100 * s.fraction, 100 * s.overall, elapsed,
+                     eta_text);
+        last_stage_ = s.stage;
         last_decile_ = decile;
       }
     }
@@ -113,53 +93,6 @@ class ProgressView {
   int last_decile_ = -1;
 };
 
-// Prepares the output folder and Ctrl-C handling, runs work(progress view) and times it.
-template <class Work>
-auto timed_run(const std::string& out, Work&& work) {
-  fs::create_directories(out);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  ProgressView view;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto result = work(view);
-  RunInfo info;
-  info.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return std::pair{std::move(result), info};
-}
-
-// `custom`: the trajectory (trajectory.h5 + .xmf) and the diagnostics of every frame.
-int run_custom_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
-  CustomSpec spec = parse_custom_spec(doc);
-  if (threads >= 0) spec.options.threads = threads;
-  const auto [r, info] = timed_run(out, [&](ProgressView& view) {
-    return run_custom(spec, [&](double f) { return view.update({"run", f, 0, 1}); });
-  });
-  write_trajectory_files(out, r, text);
-  write_atomically(out, "diagnostics.json", custom_json(r, info).dump(2) + "\n");
-  write_atomically(out, "particles.csv", csv_particles(r.frames.back().particles));
-  std::printf("%zu frames, %llu steps of %.3g s, %zu removed; wrote %s/trajectory.h5 (+ .xmf), diagnostics.json, particles.csv\n",
-              r.frames.size(), static_cast<unsigned long long>(r.steps), r.time_step, r.removed.size(), out.c_str());
-  return 0;
-}
-
-// `packing`: metrics.json (bulk packing, profile against height), the settled particles.
-int run_packing_kind(const nlohmann::json& doc, const std::string& text, const std::string& out, int threads) {
-  PackingSpec spec = parse_packing_spec(doc);
-  if (threads >= 0) spec.options.threads = threads;
-  const auto [r, info] = timed_run(out, [&](ProgressView& view) {
-    return run_packing(spec, [&](double f) { return view.update({"settle", f, 0, 1}); });
-  });
-  CustomResult frame;
-  frame.frames.push_back({r.simulated_time, r.particles, {}, {}});
-  write_trajectory_files(out, frame, text);
-  write_atomically(out, "particles.csv", csv_particles(r.particles));
-  write_atomically(out, "metrics.json", packing_json(r, info).dump(2) + "\n");
-  std::printf("bulk packing fraction %.3f, bed height %.1f um, coordination %.2f; wrote %s/metrics.json, trajectory.h5, particles.csv\n",
-              r.bulk_packing_fraction, 1e6 * r.bed_height, r.coordination_number, out.c_str());
-  for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  return 0;
-}
-
 int cmd_run(int argc, char** argv) {
   std::string spec_path, out;
   int threads = -1;
@@ -172,32 +105,17 @@ int cmd_run(int argc, char** argv) {
   }
   if (spec_path.empty() || out.empty()) return usage();
   const std::string spec_text = read_file(spec_path);
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(spec_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
-  }
-  if (spec_kind(doc) == "custom") return run_custom_kind(doc, spec_text, out, threads);
-  if (spec_kind(doc) == "packing") return run_packing_kind(doc, spec_text, out, threads);
-  RecoatingSpec spec = parse_recoating_spec(doc);
-  if (threads >= 0) spec.options.threads = threads;
-  auto [r, info] = timed_run(out, [&](ProgressView& view) {
-    return run_recoating(spec, [&](const RecoatingStage& s) { return view.update(s); });
-  });
-  info.threads = r.threads;
-  write_atomically(out, "particles.csv", csv_particles(r.final_particles));
-  write_result_files(out, r, spec_text);
-  nlohmann::json metrics = metrics_json(r, info);
-  write_atomically(out, "metrics.json", metrics.dump(2) + "\n");
-  std::printf("packing fraction %.3f +- %.3f, layer height %.1f um (t/t0 = %.2f) +- %.1f um, blank bins %.1f %%\n",
-              r.metrics.packing_fraction.mean(), r.metrics.packing_fraction.stddev(), 1e6 * r.metrics.layer_height,
-              r.metrics.layer_height / r.metrics.nominal_thickness, 1e6 * r.metrics.layer_height_std,
-              100 * r.metrics.empty_bin_fraction);
-  std::printf("particles: %zu total, %zu in the layer, %zu overflow, %zu lost; %.1f s wall time\n", r.particles_total,
-              r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time);
-  for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::printf("wrote %s/metrics.json, result.h5 (+ result-*.xmf for ParaView) and particles.csv\n", out.c_str());
+  const nlohmann::json doc = parse_spec_document(spec_text);
+  plan_spec(doc);  // every bad field before the output folder is made
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  ProgressView view;
+  const RunOutcome o = run_spec(doc, spec_text, out, threads, [&](const RunProgress& p) { return view.update(p); });
+  std::fputs(o.summary.c_str(), stdout);
+  for (const auto& w : o.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  std::printf("wrote %s/ (%s, %s)\n", out.c_str(), o.metrics_file.c_str(),
+              o.kind == "recoating" ? "result.h5 + result-*.xmf for ParaView, particles.csv"
+                                    : "trajectory.h5 + trajectory-particles.xmf for ParaView, particles.csv");
   return 0;
 }
 
@@ -213,16 +131,7 @@ int cmd_plot(int argc, char** argv) {
 
 int cmd_validate(int argc, char** argv) {
   if (argc != 1) return usage();
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(read_file(argv[0]));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
-  }
-  const std::string kind = spec_kind(doc);
-  if (kind == "custom") parse_custom_spec(doc);
-  else if (kind == "packing") parse_packing_spec(doc);
-  else parse_recoating_spec(doc);
+  plan_spec(parse_spec_document(read_file(argv[0])));
   std::printf("%s: valid\n", argv[0]);
   return 0;
 }
@@ -289,7 +198,7 @@ int cmd_analyze(int argc, char** argv) {
   fs::create_directories(out);
   nlohmann::json j = layer_metrics_json(m);
   j["particles"] = {{"total", centres.size()}, {"in_window", m.particles_in_window}};
-  write_atomically(out, "metrics.json", j.dump(2) + "\n");
+  write_file_atomically(out, "metrics.json", j.dump(2) + "\n");
   std::printf("packing fraction %.3f +- %.3f, layer height %.1f um +- %.1f um; wrote %s/metrics.json\n",
               m.packing_fraction.mean(), m.packing_fraction.stddev(), 1e6 * m.layer_height, 1e6 * m.layer_height_std,
               out.c_str());

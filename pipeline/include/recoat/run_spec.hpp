@@ -1,0 +1,54 @@
+#pragma once
+// One spec document in, one result folder out: the whole job that `recoat run` and the server's
+// workers do, for every kind (recoating, packing, custom). Files are written under temporary
+// names and renamed at the end, so a folder never holds a half-written file.
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace recoat {
+
+// What a spec asks for, known before it runs: the server's admission limits use it.
+struct SpecPlan {
+  std::string kind;             // "recoating", "packing" or "custom"
+  std::string name;             // the spec's "name" (may be empty)
+  std::size_t particles = 0;    // particles the run starts with
+  double max_simulated_time = 0.0;  // [s] upper bound of the simulated time
+};
+// Parses and validates the spec (throws InvalidScene naming every bad field).
+SpecPlan plan_spec(const nlohmann::json& doc);
+// Parses text to JSON; a syntax error is an InvalidScene on field "(document)".
+nlohmann::json parse_spec_document(const std::string& text);
+
+struct RunProgress {
+  std::string stage;  // e.g. "spread"
+  double fraction = 0.0;  // 0..1 within the stage
+  double overall = 0.0;   // 0..1 of the whole run
+  std::size_t stage_index = 0, stage_count = 1;
+};
+// Return false to cancel: run_spec then throws Cancelled and writes nothing.
+using RunProgressFn = std::function<bool(const RunProgress&)>;
+
+struct RunOutcome {
+  std::string kind;
+  nlohmann::json metrics;            // the document written to metrics_file
+  std::string metrics_file;          // "metrics.json" (custom: "diagnostics.json")
+  std::vector<std::string> warnings;
+  std::string summary;               // a few human-readable lines
+  double wall_time = 0.0;            // [s]
+};
+
+// Runs `doc` (whose source text `text` is stored in the result files) into folder `out`,
+// creating it. threads < 0 keeps the spec's own thread count. Throws InvalidScene,
+// UnstableRun, Cancelled, or std::exception for I/O failures.
+RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const std::filesystem::path& out,
+                    int threads, const RunProgressFn& progress = {});
+
+// Writes `content` to dir/name through a temporary file and a rename.
+void write_file_atomically(const std::filesystem::path& dir, const std::string& name, const std::string& content);
+
+}  // namespace recoat

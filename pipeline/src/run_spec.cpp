@@ -1,0 +1,174 @@
+// The job of one spec, shared by `recoat run` and the server's workers.
+#include "recoat/run_spec.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "recoat/result_file.hpp"
+#include "recoat/spec_json.hpp"
+
+namespace recoat {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string csv_particles(const ParticleSnapshot& p) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "id,x,y,z,r,vx,vy,vz\n";
+  for (std::size_t i = 0; i < p.size(); ++i)
+    s << p.id[i] << ',' << p.position[i].x() << ',' << p.position[i].y() << ',' << p.position[i].z() << ','
+      << p.radius[i] << ',' << p.velocity[i].x() << ',' << p.velocity[i].y() << ',' << p.velocity[i].z() << '\n';
+  return s.str();
+}
+
+std::string line(const char* fmt, auto... args) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return std::string(buf) + "\n";
+}
+
+// The process lasts at most three settles, the dose and the blade's travel (recoating.cpp).
+double recoating_time_bound(const RecoatingSpec& s) {
+  const double dose = s.dose > 0 ? s.dose : 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
+  const double travel = s.bed_length + 2 * s.wall_thickness + s.blade_travel_past_bed + s.reservoir_length +
+                        s.blade_thickness;
+  return 3 * s.max_settle_time + dose / s.piston_speed + travel / s.blade_speed;
+}
+
+template <class Clock = std::chrono::steady_clock>
+double seconds_since(typename Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+RunOutcome run_custom_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
+                           const RunProgressFn& progress) {
+  CustomSpec spec = parse_custom_spec(doc);
+  if (threads >= 0) spec.options.threads = threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CustomResult r = run_custom(spec, [&](double f) { return !progress || progress({"run", f, f, 0, 1}); });
+  RunInfo info{seconds_since(t0), spec.options.threads};
+  fs::create_directories(out);
+  write_trajectory_files(out, r, text);
+  RunOutcome o;
+  o.kind = "custom";
+  o.wall_time = info.wall_time;
+  o.metrics = custom_json(r, info);
+  o.metrics_file = "diagnostics.json";
+  write_file_atomically(out, "particles.csv", csv_particles(r.frames.back().particles));
+  write_file_atomically(out, o.metrics_file, o.metrics.dump(2) + "\n");
+  o.summary = line("%zu frames, %llu steps of %.3g s, %zu removed", r.frames.size(),
+                   static_cast<unsigned long long>(r.steps), r.time_step, r.removed.size());
+  return o;
+}
+
+RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
+                            const RunProgressFn& progress) {
+  PackingSpec spec = parse_packing_spec(doc);
+  if (threads >= 0) spec.options.threads = threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PackingResult r =
+      run_packing(spec, [&](double f) { return !progress || progress({"settle", f, f, 0, 1}); });
+  RunInfo info{seconds_since(t0), spec.options.threads};
+  CustomResult frame;
+  frame.frames.push_back({r.simulated_time, r.particles, {}, {}});
+  fs::create_directories(out);
+  write_trajectory_files(out, frame, text);
+  RunOutcome o;
+  o.kind = "packing";
+  o.wall_time = info.wall_time;
+  o.metrics = packing_json(r, info);
+  o.metrics_file = "metrics.json";
+  o.warnings = r.warnings;
+  write_file_atomically(out, "particles.csv", csv_particles(r.particles));
+  write_file_atomically(out, o.metrics_file, o.metrics.dump(2) + "\n");
+  o.summary = line("bulk packing fraction %.3f, bed height %.1f um, coordination %.2f", r.bulk_packing_fraction,
+                   1e6 * r.bed_height, r.coordination_number);
+  return o;
+}
+
+RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
+                              const RunProgressFn& progress) {
+  RecoatingSpec spec = parse_recoating_spec(doc);
+  if (threads >= 0) spec.options.threads = threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const RecoatingResult r = run_recoating(spec, [&](const RecoatingStage& s) {
+    const double overall = s.overall > 0 ? s.overall : (s.index + s.fraction) / s.count;
+    return !progress || progress({s.name, s.fraction, overall, s.index, s.count});
+  });
+  RunInfo info{seconds_since(t0), r.threads};
+  fs::create_directories(out);
+  RunOutcome o;
+  o.kind = "recoating";
+  o.wall_time = info.wall_time;
+  o.metrics = metrics_json(r, info);
+  o.metrics_file = "metrics.json";
+  o.warnings = r.warnings;
+  write_file_atomically(out, "particles.csv", csv_particles(r.final_particles));
+  write_result_files(out, r, text);
+  write_file_atomically(out, o.metrics_file, o.metrics.dump(2) + "\n");
+  const LayerMetrics& m = r.metrics;
+  o.summary = line("packing fraction %.3f +- %.3f, layer height %.1f um (t/t0 = %.2f) +- %.1f um, blank bins %.1f %%",
+                   m.packing_fraction.mean(), m.packing_fraction.stddev(), 1e6 * m.layer_height,
+                   m.layer_height / m.nominal_thickness, 1e6 * m.layer_height_std, 100 * m.empty_bin_fraction) +
+              line("particles: %zu total, %zu in the layer, %zu overflow, %zu lost; %.1f s wall time",
+                   r.particles_total, r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time);
+  return o;
+}
+
+}  // namespace
+
+nlohmann::json parse_spec_document(const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
+  }
+}
+
+SpecPlan plan_spec(const nlohmann::json& doc) {
+  SpecPlan p;
+  p.kind = spec_kind(doc);
+  if (doc.is_object() && doc.contains("name") && doc["name"].is_string()) p.name = doc["name"].get<std::string>();
+  if (p.kind == "custom") {
+    const CustomSpec s = parse_custom_spec(doc);
+    p.particles = s.scene.particles.size();
+    p.max_simulated_time = s.duration;
+  } else if (p.kind == "packing") {
+    const PackingSpec s = parse_packing_spec(doc);
+    p.particles = s.particles;
+    p.max_simulated_time = s.max_settle_time;
+  } else {
+    const RecoatingSpec s = parse_recoating_spec(doc);
+    p.particles = s.particles;
+    p.max_simulated_time = recoating_time_bound(s);
+  }
+  return p;
+}
+
+RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
+                    const RunProgressFn& progress) {
+  const std::string kind = spec_kind(doc);
+  if (kind == "custom") return run_custom_kind(doc, text, out, threads, progress);
+  if (kind == "packing") return run_packing_kind(doc, text, out, threads, progress);
+  return run_recoating_kind(doc, text, out, threads, progress);
+}
+
+void write_file_atomically(const fs::path& dir, const std::string& name, const std::string& content) {
+  const fs::path tmp = dir / ("." + name + ".tmp"), dst = dir / name;
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + tmp.string());
+    }
+  }
+  fs::rename(tmp, dst);
+}
+
+}  // namespace recoat

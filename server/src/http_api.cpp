@@ -1,0 +1,273 @@
+#include "http_api.hpp"
+
+#include <httplib.h>
+
+#include <fstream>
+#include <regex>
+
+#include "embedded_files.hpp"
+#include "log.hpp"
+
+namespace recoat::server {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kJson = "application/json";
+
+json job_json(const JobRecord& j) {
+  auto or_null = [](const std::string& s) { return s.empty() ? json(nullptr) : json(s); };
+  const std::string self = "/v1/jobs/" + j.id;
+  json out = {{"id", j.id},
+              {"state", to_string(j.state)},
+              {"kind", j.kind},
+              {"name", j.name},
+              {"progress", j.progress},
+              {"stage", j.stage},
+              {"created", j.created},
+              {"started", or_null(j.started)},
+              {"finished", or_null(j.finished)},
+              {"error", or_null(j.error)},
+              {"spec_hash", j.spec_hash},
+              {"attempts", j.attempts},
+              {"particles", j.particles},
+              {"links", {{"self", self}, {"metrics", self + "/metrics"}, {"files", self + "/files"}}}};
+  if (j.state == JobState::succeeded) {
+    out["wall_time"] = j.wall_time;
+    out["summary"] = j.summary;
+  }
+  return out;
+}
+
+void send_json(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  res.set_content(body.dump(2) + "\n", kJson);
+}
+
+// RFC 9457 problem details, with our list of field errors.
+void send_problem(httplib::Response& res, const httplib::Request& req, int status, const std::string& slug,
+                  const std::string& title, const std::string& detail, const std::vector<FieldError>& fields = {}) {
+  json p = {{"type", slug.empty() ? "about:blank" : "urn:recoat:problem:" + slug},
+            {"title", title},
+            {"status", status},
+            {"detail", detail},
+            {"instance", req.path}};
+  if (!fields.empty()) {
+    json list = json::array();
+    for (const auto& f : fields) list.push_back({{"field", f.field}, {"value", f.value}, {"allowed", f.allowed}});
+    p["errors"] = list;
+  }
+  res.status = status;
+  res.set_content(p.dump(2) + "\n", "application/problem+json");
+}
+
+void send_error(httplib::Response& res, const httplib::Request& req, const ServiceError& e) {
+  static const std::map<ServiceError::Kind, std::pair<int, const char*>> map = {
+      {ServiceError::bad_request, {400, "bad-request"}}, {ServiceError::invalid_spec, {422, "invalid-spec"}},
+      {ServiceError::conflict, {409, "conflict"}},       {ServiceError::queue_full, {503, "queue-full"}},
+      {ServiceError::not_found, {404, "not-found"}},     {ServiceError::not_ready, {409, "not-ready"}}};
+  const auto [status, slug] = map.at(e.kind);
+  if (e.kind == ServiceError::queue_full) res.set_header("Retry-After", "5");
+  send_problem(res, req, status, slug, e.title, e.what(), e.fields);
+}
+
+const char* mime_type(const std::string& name) {
+  const std::string ext = fs::path(name).extension().string();
+  if (ext == ".json") return kJson;
+  if (ext == ".h5") return "application/x-hdf5";
+  if (ext == ".xmf") return "application/xml";
+  if (ext == ".csv") return "text/csv";
+  if (ext == ".png") return "image/png";
+  return "application/octet-stream";
+}
+
+// A served name is one plain file name that the job's manifest lists: no separators, no "..",
+// nothing hidden. Anything else never reaches the file system.
+bool plain_file_name(const std::string& name) {
+  static const std::regex ok("[A-Za-z0-9][A-Za-z0-9._-]{0,127}");
+  return std::regex_match(name, ok) && name.find("..") == std::string::npos;
+}
+
+}  // namespace
+
+HttpApi::HttpApi(JobService& service, HttpConfig config)
+    : service_(service), config_(std::move(config)), http_(std::make_unique<httplib::Server>()) {
+  routes();
+}
+
+HttpApi::~HttpApi() = default;
+
+int HttpApi::bind() {
+  const int port = config_.port == 0 ? http_->bind_to_any_port(config_.host)
+                                     : (http_->bind_to_port(config_.host, config_.port) ? config_.port : -1);
+  if (port <= 0)
+    throw std::runtime_error("cannot listen on " + config_.host + ":" + std::to_string(config_.port) +
+                             " (in use, or not an address of this machine)");
+  return port;
+}
+
+void HttpApi::serve() { http_->listen_after_bind(); }
+void HttpApi::stop() { http_->stop(); }
+
+void HttpApi::routes() {
+  httplib::Server& s = *http_;
+  s.set_payload_max_length(config_.max_body_bytes);
+  s.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+    log_event("request", {{"method", req.method},
+                          {"path", req.path},
+                          {"status", res.status},
+                          {"remote", req.remote_addr},
+                          {"bytes", res.body.size()}});
+  });
+  s.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty() || res.content_length_ > 0) return httplib::Server::HandlerResponse::Unhandled;
+    if (res.status == 413)
+      send_problem(res, req, 413, "too-large", "Request body too large",
+                   "the body exceeds " + std::to_string(config_.max_body_bytes) + " bytes (--max-body-bytes)");
+    else if (res.status == 404)
+      send_problem(res, req, 404, "not-found", "Not found", "no route or resource " + req.method + " " + req.path);
+    else
+      send_problem(res, req, res.status, "", "HTTP error " + std::to_string(res.status), "");
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+  s.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+    std::string what = "unknown error";
+    try {
+      std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    log_event("error", {{"path", req.path}, {"what", what}});
+    send_problem(res, req, 500, "internal", "Internal server error", what);
+  });
+  s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (config_.token.empty() || req.path == "/v1/health") return httplib::Server::HandlerResponse::Unhandled;
+    const std::string expected = "Bearer " + config_.token, got = req.get_header_value("Authorization");
+    unsigned diff = got.size() != expected.size();  // compared in full, whatever the first difference
+    for (std::size_t i = 0; i < got.size() && i < expected.size(); ++i) diff |= got[i] ^ expected[i];
+    if (diff == 0) return httplib::Server::HandlerResponse::Unhandled;
+    res.set_header("WWW-Authenticate", "Bearer");
+    send_problem(res, req, 401, "unauthorized", "Missing or wrong bearer token",
+                 "send the header Authorization: Bearer <token>");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+
+  // Every handler turns ServiceError into its problem response.
+  auto guarded = [](auto handler) {
+    return [handler](const httplib::Request& req, httplib::Response& res) {
+      try {
+        handler(req, res);
+      } catch (const ServiceError& e) {
+        send_error(res, req, e);
+      }
+    };
+  };
+  auto job_or_404 = [this](const std::string& id) {
+    auto job = service_.get(id);
+    if (!job) throw ServiceError(ServiceError::not_found, "No such job", "job " + id + " does not exist");
+    return *job;
+  };
+
+  s.Get("/v1/health", [this](const httplib::Request&, httplib::Response& res) {
+    const auto c = service_.counts();
+    const ServiceConfig& k = service_.config();
+    send_json(res, 200,
+              {{"status", "ok"},
+               {"version", RECOAT_VERSION},
+               {"queued", c.queued},
+               {"running", c.running},
+               {"workers", k.workers},
+               {"job_threads", k.job_threads},
+               {"limits",
+                {{"max_queue", k.max_queue},
+                 {"max_particles", k.max_particles},
+                 {"max_simulated_time", k.max_simulated_time},
+                 {"max_body_bytes", config_.max_body_bytes}}}});
+  });
+  s.Get("/v1/openapi.json", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(openapi_document(), kJson);
+  });
+  s.Get("/v1/schemas", [](const httplib::Request&, httplib::Response& res) {
+    json names = json::array();
+    for (const auto& [name, text] : embedded_schemas()) names.push_back({{"name", name}, {"href", "/v1/schemas/" + name}});
+    send_json(res, 200, {{"schemas", names}});
+  });
+  s.Get(R"(/v1/schemas/([^/]+))", guarded([](const httplib::Request& req, httplib::Response& res) {
+    const auto& all = embedded_schemas();
+    const auto it = all.find(req.matches[1].str());
+    if (it == all.end())
+      throw ServiceError(ServiceError::not_found, "No such schema", req.matches[1].str() + " is not a schema of this server");
+    res.set_content(it->second, "application/schema+json");
+  }));
+
+  s.Post("/v1/jobs", guarded([this](const httplib::Request& req, httplib::Response& res) {
+    const auto r = service_.submit(req.body, req.get_header_value("Idempotency-Key"));
+    res.set_header("Location", "/v1/jobs/" + r.job.id);
+    if (!r.created) res.set_header("Idempotent-Replayed", "true");
+    send_json(res, r.created ? 201 : 200, job_json(r.job));
+  }));
+  s.Get("/v1/jobs", guarded([this](const httplib::Request& req, httplib::Response& res) {
+    const JobPage page =
+        service_.list(req.get_param_value("state"), req.get_param_value("limit"), req.get_param_value("page_token"));
+    json jobs = json::array();
+    for (const auto& j : page.jobs) jobs.push_back(job_json(j));
+    send_json(res, 200, {{"jobs", jobs}, {"next_page_token", page.next_page_token.empty() ? json(nullptr) : json(page.next_page_token)}});
+  }));
+  s.Get(R"(/v1/jobs/([0-9a-f]{16}))", guarded([job_or_404](const httplib::Request& req, httplib::Response& res) {
+    send_json(res, 200, job_json(job_or_404(req.matches[1].str())));
+  }));
+  s.Delete(R"(/v1/jobs/([0-9a-f]{16}))", guarded([this, job_or_404](const httplib::Request& req, httplib::Response& res) {
+    const std::string id = req.matches[1].str();
+    switch (service_.cancel_or_delete(id)) {
+      case JobService::Removal::deleted: res.status = 204; break;
+      case JobService::Removal::cancelled: send_json(res, 200, job_json(job_or_404(id))); break;
+      case JobService::Removal::cancel_requested: send_json(res, 202, job_json(job_or_404(id))); break;
+    }
+  }));
+  auto finished_job = [job_or_404](const std::string& id) {
+    const JobRecord job = job_or_404(id);
+    if (job.state != JobState::succeeded)
+      throw ServiceError(ServiceError::not_ready, "The job has no results",
+                         "job " + id + " is " + to_string(job.state) + (job.error.empty() ? "" : ": " + job.error));
+    return job;
+  };
+  s.Get(R"(/v1/jobs/([0-9a-f]{16})/metrics)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
+    res.set_content(json::parse(finished_job(req.matches[1].str()).metrics).dump(2) + "\n", kJson);
+  }));
+  s.Get(R"(/v1/jobs/([0-9a-f]{16})/files)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
+    const JobRecord job = finished_job(req.matches[1].str());
+    json files = json::parse(job.files);
+    for (auto& f : files) f["href"] = "/v1/jobs/" + job.id + "/files/" + f["name"].get<std::string>();
+    send_json(res, 200, {{"job", job.id}, {"files", files}});
+  }));
+  s.Get(R"(/v1/jobs/([0-9a-f]{16})/files/(.+))", guarded([this, finished_job](const httplib::Request& req, httplib::Response& res) {
+    const std::string name = req.matches[2].str();
+    if (!plain_file_name(name))
+      throw ServiceError(ServiceError::bad_request, "Bad file name", "a file is named by one plain name from the manifest",
+                         {{"name", name, "a name listed by GET /v1/jobs/{id}/files"}});
+    const JobRecord job = finished_job(req.matches[1].str());
+    for (const auto& f : json::parse(job.files)) {
+      if (f["name"] != name) continue;
+      const fs::path path = service_.job_folder(job.id) / name;
+      const std::size_t size = f["size"].get<std::size_t>();
+      auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
+      if (!*in) throw std::runtime_error("result file missing: " + path.string());
+      res.set_header("ETag", "\"" + f["sha256"].get<std::string>() + "\"");
+      res.set_header("Accept-Ranges", "bytes");
+      res.set_content_provider(size, mime_type(name), [in](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        std::vector<char> buf(std::min<std::size_t>(length, 1 << 16));
+        in->seekg(static_cast<std::streamoff>(offset));
+        in->read(buf.data(), static_cast<std::streamsize>(buf.size()));
+        if (in->gcount() <= 0) return false;
+        sink.write(buf.data(), static_cast<std::size_t>(in->gcount()));
+        return true;
+      });
+      return;
+    }
+    throw ServiceError(ServiceError::not_found, "No such file", name + " is not in job " + job.id + "'s manifest");
+  }));
+}
+
+}  // namespace recoat::server

@@ -1,0 +1,321 @@
+#include "job_service.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "log.hpp"
+#include "recoat/run_spec.hpp"
+#include "recoat/sha256.hpp"
+
+namespace recoat::server {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string describe(const std::vector<FieldError>& errors) {
+  std::string s;
+  for (const auto& e : errors) s += (s.empty() ? "" : "; ") + e.field + " = " + e.value + " (allowed: " + e.allowed + ")";
+  return s;
+}
+
+// The folder's files (no hidden temporaries) with their sizes and SHA-256, by name.
+json manifest_of(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename().string()[0] != '.') files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  json list = json::array();
+  for (const auto& f : files)
+    list.push_back({{"name", f.filename().string()}, {"size", fs::file_size(f)}, {"sha256", sha256_file_hex(f)}});
+  return list;
+}
+
+}  // namespace
+
+JobService::JobService(ServiceConfig config) : config_(std::move(config)), store_((fs::create_directories(config_.data_dir / "jobs"), config_.data_dir / "jobs.db")) {
+  if (config_.workers < 1) config_.workers = 1;
+  if (config_.job_threads <= 0)
+    config_.job_threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / config_.workers);
+  recover();
+  for (int i = 0; i < config_.workers; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+JobService::~JobService() { stop(); }
+
+void JobService::recover() {
+  for (const auto& e : fs::directory_iterator(config_.data_dir / "jobs"))
+    if (e.path().extension() == ".partial") fs::remove_all(e.path());
+  for (auto& job : store_.list(JobState::running, 0, 1 << 30)) {
+    if (job.attempts >= config_.max_attempts) {
+      job.finished = utc_now_iso8601();
+      transition(job, JobState::failed,
+                 "the server stopped during each of this job's " + std::to_string(job.attempts) +
+                     " runs; not retried (max_attempts)");
+    } else {
+      job.progress = 0;
+      job.stage.clear();
+      transition(job, JobState::queued, "the server stopped during the run; re-queued");
+    }
+  }
+  for (const auto& job : store_.list(JobState::queued, 0, 1 << 30)) queue_.push_back(job.id);
+  log_event("recovered", {{"queued", queue_.size()}});
+}
+
+void JobService::transition(JobRecord& job, JobState to, const std::string& why) {
+  const JobState from = job.state;
+  job.state = to;
+  if (to == JobState::failed) job.error = why;
+  store_.save(job);
+  json f = {{"job", job.id}, {"from", to_string(from)}, {"to", to_string(to)}};
+  if (!why.empty()) f["reason"] = why;
+  log_event("job", f);
+}
+
+std::string JobService::new_id() {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(rng()));
+  return buf;
+}
+
+JobService::Submitted JobService::submit(const std::string& body, const std::string& key) {
+  json doc;
+  try {
+    doc = json::parse(body);
+  } catch (const json::parse_error& e) {
+    throw ServiceError(ServiceError::bad_request, "The body is not JSON", e.what(),
+                       {{"(document)", "not JSON", std::string("a JSON spec object: ") + e.what()}});
+  }
+  if (!doc.is_object())
+    throw ServiceError(ServiceError::bad_request, "The body is not a JSON object", "a spec is a JSON object",
+                       {{"(document)", doc.type_name(), "a JSON object"}});
+  if (key.size() > 200)
+    throw ServiceError(ServiceError::bad_request, "Idempotency-Key too long", "at most 200 characters",
+                       {{"Idempotency-Key", std::to_string(key.size()) + " characters", "1..200 characters"}});
+  SpecPlan plan;
+  try {
+    plan = plan_spec(doc);
+  } catch (const InvalidScene& e) {
+    throw ServiceError(ServiceError::invalid_spec, "The spec is invalid", describe(e.errors()), e.errors());
+  }
+  std::vector<FieldError> limits;
+  if (plan.particles > config_.max_particles)
+    limits.push_back({plan.kind == "custom" ? "particles" : "powder.particles", std::to_string(plan.particles),
+                      "at most " + std::to_string(config_.max_particles) + " particles on this server (--max-particles)"});
+  if (plan.max_simulated_time > config_.max_simulated_time)
+    limits.push_back({plan.kind == "custom" ? "duration" : "process",
+                      std::to_string(plan.max_simulated_time) + " s of simulated time at most",
+                      "at most " + std::to_string(config_.max_simulated_time) +
+                          " s on this server (--max-simulated-time)"});
+  if (!limits.empty())
+    throw ServiceError(ServiceError::invalid_spec, "The job exceeds this server's limits", describe(limits), limits);
+
+  JobRecord job;
+  job.kind = plan.kind;
+  job.name = plan.name;
+  job.spec = body;
+  job.spec_hash = sha256_hex(doc.dump());  // object keys sorted: the canonical form
+  job.idempotency_key = key;
+  job.particles = static_cast<std::int64_t>(plan.particles);
+
+  std::lock_guard lock(mutex_);  // one submission at a time: the key check, the queue bound, the insert
+  if (!key.empty()) {
+    if (auto existing = store_.find_by_key(key)) {
+      if (existing->spec_hash != job.spec_hash)
+        throw ServiceError(ServiceError::conflict, "Idempotency-Key reused with another spec",
+                           "job " + existing->id + " was submitted with this key and a different body");
+      return {*existing, false};
+    }
+  }
+  if (stopping_) throw ServiceError(ServiceError::queue_full, "The server is stopping", "try again shortly");
+  if (queue_.size() >= config_.max_queue)
+    throw ServiceError(ServiceError::queue_full, "The queue is full",
+                       std::to_string(queue_.size()) + " jobs are queued (--max-queue " +
+                           std::to_string(config_.max_queue) + ")");
+  job.id = new_id();
+  job.created = utc_now_iso8601();
+  if (auto existing = store_.insert_unless_key_exists(job)) return {*existing, false};
+  queue_.push_back(job.id);
+  log_event("job", {{"job", job.id}, {"to", "queued"}, {"kind", job.kind}, {"particles", job.particles}});
+  wake_.notify_one();
+  return {job, true};
+}
+
+std::optional<JobRecord> JobService::get(const std::string& id) {
+  auto job = store_.get(id);
+  if (job && job->state == JobState::running) {
+    std::shared_ptr<Running> r;
+    {
+      std::lock_guard lock(mutex_);
+      if (auto it = running_.find(id); it != running_.end()) r = it->second;
+    }
+    if (r) {
+      std::lock_guard lock(r->mutex);
+      job->progress = r->progress;
+      job->stage = r->stage;
+    }
+  }
+  return job;
+}
+
+JobPage JobService::list(const std::string& state, const std::string& limit_text, const std::string& token) {
+  std::optional<JobState> st;
+  if (!state.empty()) {
+    st = parse_job_state(state);
+    if (!st)
+      throw ServiceError(ServiceError::bad_request, "Unknown state", "state = " + state,
+                         {{"state", state, "one of queued, running, succeeded, failed, cancelled"}});
+  }
+  auto parse_int = [](const std::string& s, std::int64_t& v) {
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    return r.ec == std::errc() && r.ptr == s.data() + s.size();
+  };
+  std::int64_t limit = 50, after = 0;
+  if (!limit_text.empty() && (!parse_int(limit_text, limit) || limit < 1 || limit > 1000))
+    throw ServiceError(ServiceError::bad_request, "Bad limit", "limit = " + limit_text, {{"limit", limit_text, "an integer 1..1000"}});
+  if (!token.empty() && (!parse_int(token, after) || after < 0))
+    throw ServiceError(ServiceError::bad_request, "Bad page token", "page_token = " + token,
+                       {{"page_token", token, "a next_page_token from an earlier page"}});
+  JobPage page;
+  page.jobs = store_.list(st, after, static_cast<int>(limit + 1));
+  if (page.jobs.size() > static_cast<std::size_t>(limit)) {
+    page.jobs.resize(static_cast<std::size_t>(limit));
+    page.next_page_token = std::to_string(page.jobs.back().seq);
+  }
+  for (auto& j : page.jobs)
+    if (j.state == JobState::running)
+      if (auto live = get(j.id)) j = *live;
+  return page;
+}
+
+JobService::Removal JobService::cancel_or_delete(const std::string& id) {
+  std::unique_lock lock(mutex_);
+  auto job = store_.get(id);
+  if (!job) throw ServiceError(ServiceError::not_found, "No such job", "job " + id + " does not exist");
+  if (auto it = running_.find(id); it != running_.end()) {
+    it->second->cancel = true;
+    log_event("job", {{"job", id}, {"cancel_requested", true}});
+    return Removal::cancel_requested;
+  }
+  if (job->state == JobState::queued) {
+    queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
+    job->finished = utc_now_iso8601();
+    transition(*job, JobState::cancelled);
+    return Removal::cancelled;
+  }
+  std::error_code ec;
+  fs::remove_all(job_folder(id), ec);
+  store_.remove(id);
+  log_event("job", {{"job", id}, {"deleted", true}});
+  return Removal::deleted;
+}
+
+fs::path JobService::job_folder(const std::string& id) const { return config_.data_dir / "jobs" / id; }
+
+JobService::Counts JobService::counts() {
+  std::lock_guard lock(mutex_);
+  return {queue_.size(), running_.size()};
+}
+
+void JobService::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ && workers_.empty()) return;
+    stopping_ = true;
+    for (auto& [id, r] : running_) {
+      r->interrupted = true;
+      r->cancel = true;
+    }
+  }
+  wake_.notify_all();
+  for (auto& w : workers_) w.join();
+  workers_.clear();
+}
+
+void JobService::worker_loop() {
+  for (;;) {
+    std::string id;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      id = queue_.front();
+      queue_.pop_front();
+      running_[id] = std::make_shared<Running>();
+    }
+    auto job = store_.get(id);
+    if (job && job->state == JobState::queued) run_job(*job);
+    std::lock_guard lock(mutex_);
+    running_.erase(id);
+  }
+}
+
+void JobService::run_job(JobRecord job) {
+  std::shared_ptr<Running> r;
+  {
+    std::lock_guard lock(mutex_);
+    r = running_.at(job.id);
+  }
+  job.attempts += 1;
+  job.started = utc_now_iso8601();
+  job.progress = 0;
+  job.error.clear();
+  transition(job, JobState::running);
+  const fs::path partial = config_.data_dir / "jobs" / (job.id + ".partial"), folder = job_folder(job.id);
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  auto last_save = std::chrono::steady_clock::now();
+  try {
+    const RunOutcome o =
+        run_spec(json::parse(job.spec), job.spec, partial, config_.job_threads, [&](const RunProgress& p) {
+          {
+            std::lock_guard lock(r->mutex);
+            r->progress = p.overall;
+            r->stage = p.stage;
+          }
+          if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(2)) {
+            store_.save_progress(job.id, p.overall, p.stage);
+            last_save = std::chrono::steady_clock::now();
+          }
+          return !r->cancel;
+        });
+    job.files = manifest_of(partial).dump();
+    fs::remove_all(folder, ec);
+    fs::rename(partial, folder);
+    job.metrics = o.metrics.dump();
+    job.summary = o.summary;
+    job.wall_time = o.wall_time;
+    job.progress = 1.0;
+    job.stage = "done";
+    job.finished = utc_now_iso8601();
+    transition(job, JobState::succeeded);
+    return;
+  } catch (const Cancelled&) {
+    fs::remove_all(partial, ec);
+    if (r->interrupted) {
+      job.progress = 0;
+      job.stage.clear();
+      transition(job, JobState::queued, "the server stopped during the run; re-queued");
+    } else {
+      job.finished = utc_now_iso8601();
+      transition(job, JobState::cancelled);
+    }
+    return;
+  } catch (const UnstableRun& e) {
+    job.error = std::string("unstable run: ") + e.what();
+  } catch (const InvalidScene& e) {
+    job.error = "invalid spec: " + describe(e.errors());
+  } catch (const std::exception& e) {
+    job.error = e.what();
+  }
+  fs::remove_all(partial, ec);
+  job.finished = utc_now_iso8601();
+  transition(job, JobState::failed, job.error);
+}
+
+}  // namespace recoat::server

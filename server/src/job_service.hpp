@@ -1,0 +1,109 @@
+#pragma once
+// The queue and the worker pool, knowing nothing of HTTP: jobs are validated and admitted
+// (limits, queue length, idempotency), recorded in the JobStore, run by `workers` threads each
+// with `job_threads` engine threads, and their results written to data_dir/jobs/ID/ through
+// data_dir/jobs/ID.partial/ (renamed when complete).
+//
+// Restart policy: on start, jobs found `running` (the previous server died or stopped during
+// the run) go back to the queue at their old place; one that has already been started
+// `max_attempts` times is failed with that reason instead, so a spec that crashes the server
+// cannot crash it forever. A graceful stop (SIGINT/SIGTERM) interrupts running jobs the same way.
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "job_store.hpp"
+#include "recoat/errors.hpp"
+
+namespace recoat::server {
+
+struct ServiceConfig {
+  std::filesystem::path data_dir = "recoat-data";
+  int workers = 1;
+  int job_threads = 0;  // engine threads per job; 0: the machine's cores divided by workers
+  std::size_t max_queue = 64;        // queued jobs; more submissions are refused (retry later)
+  std::size_t max_particles = 100000;
+  double max_simulated_time = 5.0;   // [s] upper bound of a job's simulated time
+  int max_attempts = 3;
+};
+
+// Why a submission or request was refused; the HTTP layer maps `kind` to a status.
+struct ServiceError : std::runtime_error {
+  enum Kind { bad_request, invalid_spec, conflict, queue_full, not_found, not_ready };
+  ServiceError(Kind k, std::string title_text, const std::string& detail, std::vector<FieldError> field_errors = {})
+      : std::runtime_error(detail), kind(k), title(std::move(title_text)), fields(std::move(field_errors)) {}
+  Kind kind;
+  std::string title;
+  std::vector<FieldError> fields;
+};
+
+struct JobPage {
+  std::vector<JobRecord> jobs;
+  std::string next_page_token;  // empty: the last page
+};
+
+class JobService {
+ public:
+  explicit JobService(ServiceConfig config);  // opens the store, recovers, starts the workers
+  ~JobService();                              // stop()
+  JobService(const JobService&) = delete;
+  JobService& operator=(const JobService&) = delete;
+
+  struct Submitted {
+    JobRecord job;
+    bool created;  // false: an earlier submission with the same idempotency key and body
+  };
+  Submitted submit(const std::string& body, const std::string& idempotency_key);
+  std::optional<JobRecord> get(const std::string& id);  // with live progress while running
+  JobPage list(const std::string& state, const std::string& limit, const std::string& page_token);
+
+  // DELETE: a queued job is cancelled at once, a running one is asked to stop (it turns
+  // `cancelled` within one progress interval), a finished one is deleted with its files.
+  enum class Removal { cancelled, cancel_requested, deleted };
+  Removal cancel_or_delete(const std::string& id);
+
+  // The folder of a succeeded job's files, and the names its manifest lists.
+  std::filesystem::path job_folder(const std::string& id) const;
+
+  struct Counts {
+    std::size_t queued = 0, running = 0;
+  };
+  Counts counts();
+  const ServiceConfig& config() const { return config_; }
+
+  // Stops taking work, interrupts running jobs (back to `queued`), joins the workers.
+  void stop();
+
+ private:
+  struct Running {
+    std::atomic<bool> cancel{false};
+    std::atomic<bool> interrupted{false};  // by stop(): re-queue rather than cancel
+    std::mutex mutex;
+    double progress = 0.0;
+    std::string stage;
+  };
+  void recover();
+  void worker_loop();
+  void run_job(JobRecord job);
+  void transition(JobRecord& job, JobState to, const std::string& why = "");
+  std::string new_id();
+
+  ServiceConfig config_;
+  JobStore store_;
+  std::mutex mutex_;  // queue_, running_, stopping_, submissions
+  std::condition_variable wake_;
+  std::deque<std::string> queue_;
+  std::map<std::string, std::shared_ptr<Running>> running_;
+  bool stopping_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace recoat::server

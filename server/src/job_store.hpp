@@ -1,0 +1,42 @@
+#pragma once
+// The jobs table in SQLite (WAL mode, synchronous FULL): every state change is committed before
+// it is acted on, so a crash loses no accepted job and no finished result. Thread-safe: one
+// connection behind a mutex (the traffic is a few small writes per job).
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "job_record.hpp"
+
+struct sqlite3;
+
+namespace recoat::server {
+
+class JobStore {
+ public:
+  explicit JobStore(const std::filesystem::path& file);  // creates or opens; throws std::runtime_error
+  ~JobStore();
+  JobStore(const JobStore&) = delete;
+  JobStore& operator=(const JobStore&) = delete;
+
+  // Inserts `job` (seq assigned) unless a job with its idempotency key exists: then returns that.
+  // The check and the insert are one transaction.
+  std::optional<JobRecord> insert_unless_key_exists(JobRecord& job);
+  std::optional<JobRecord> find_by_key(const std::string& idempotency_key);
+  void save(const JobRecord& job);  // every mutable column of an existing row
+  void save_progress(const std::string& id, double progress, const std::string& stage);
+  bool remove(const std::string& id);
+  std::optional<JobRecord> get(const std::string& id);
+  // Up to `limit` jobs with seq > after_seq in seq order, of one state or all.
+  std::vector<JobRecord> list(std::optional<JobState> state, std::int64_t after_seq, int limit);
+  std::size_t count(JobState state);
+
+ private:
+  void exec(const char* sql);
+  std::mutex mutex_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace recoat::server

@@ -1,0 +1,128 @@
+// recoat-server: the recoating job service. See --help, and README "Job service".
+#include <pthread.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "http_api.hpp"
+#include "job_service.hpp"
+#include "log.hpp"
+
+using namespace recoat::server;
+
+namespace {
+
+const char* kUsage =
+    "usage: recoat-server [options]\n"
+    "  --host ADDR              address to bind (default 127.0.0.1: this machine only)\n"
+    "  --port N                 TCP port, 0 for any free one (default 8080)\n"
+    "  --port-file FILE         write the bound port to FILE once listening\n"
+    "  --data DIR               job database and results (default ./recoat-data)\n"
+    "  --workers N              jobs run at once (default 1)\n"
+    "  --job-threads N          engine threads per job (default: cores / workers)\n"
+    "  --max-queue N            queued jobs before submissions get 503 (default 64)\n"
+    "  --max-particles N        largest job accepted (default 100000)\n"
+    "  --max-simulated-time S   longest simulated time accepted [s] (default 5)\n"
+    "  --max-body-bytes N       largest request body (default 1048576)\n"
+    "  --max-attempts N         runs of a job cut short by restarts before it fails (default 3)\n"
+    "  --token TOKEN            require 'Authorization: Bearer TOKEN' (or env RECOAT_TOKEN)\n"
+    "With more engine threads than cores in total, set OMP_WAIT_POLICY=PASSIVE.\n";
+
+struct BadOption : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+long long integer(const std::string& flag, const std::string& v, long long lo, long long hi) {
+  char* end = nullptr;
+  const long long x = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || x < lo || x > hi)
+    throw BadOption(flag + " = '" + v + "': an integer " + std::to_string(lo) + ".." + std::to_string(hi));
+  return x;
+}
+
+double real(const std::string& flag, const std::string& v, double lo, double hi) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x > lo) || !(x <= hi))
+    throw BadOption(flag + " = '" + v + "': a number in (" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return x;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ServiceConfig service;
+  HttpConfig http;
+  std::string port_file;
+  if (const char* t = std::getenv("RECOAT_TOKEN")) http.token = t;
+  try {
+    for (int a = 1; a < argc; ++a) {
+      const std::string k = argv[a];
+      if (k == "-h" || k == "--help") {
+        std::fputs(kUsage, stdout);
+        return 0;
+      }
+      if (a + 1 >= argc) throw BadOption(k + ": unknown option or missing value");
+      const std::string v = argv[++a];
+      if (k == "--host") http.host = v;
+      else if (k == "--port") http.port = static_cast<int>(integer(k, v, 0, 65535));
+      else if (k == "--port-file") port_file = v;
+      else if (k == "--data") service.data_dir = v;
+      else if (k == "--workers") service.workers = static_cast<int>(integer(k, v, 1, 256));
+      else if (k == "--job-threads") service.job_threads = static_cast<int>(integer(k, v, 1, 1024));
+      else if (k == "--max-queue") service.max_queue = static_cast<std::size_t>(integer(k, v, 1, 1000000));
+      else if (k == "--max-particles") service.max_particles = static_cast<std::size_t>(integer(k, v, 1, 100000000));
+      else if (k == "--max-simulated-time") service.max_simulated_time = real(k, v, 0, 1e6);
+      else if (k == "--max-body-bytes") http.max_body_bytes = static_cast<std::size_t>(integer(k, v, 1024, 1LL << 30));
+      else if (k == "--max-attempts") service.max_attempts = static_cast<int>(integer(k, v, 1, 100));
+      else if (k == "--token") http.token = v;
+      else throw BadOption(k + ": unknown option");
+    }
+  } catch (const BadOption& e) {
+    std::fprintf(stderr, "recoat-server: %s\n%s", e.what(), kUsage);
+    return 2;
+  }
+
+  // SIGINT/SIGTERM are taken by one thread (sigwait), which stops the server in order: no new
+  // requests, running jobs back to the queue, the database closed.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  try {
+    JobService jobs(service);
+    HttpApi api(jobs, http);
+    const int port = api.bind();
+    if (!port_file.empty()) {
+      std::ofstream(port_file + ".tmp") << port << "\n";
+      std::rename((port_file + ".tmp").c_str(), port_file.c_str());
+    }
+    log_event("listening", {{"url", "http://" + http.host + ":" + std::to_string(port)},
+                            {"data", service.data_dir.string()},
+                            {"workers", jobs.config().workers},
+                            {"job_threads", jobs.config().job_threads},
+                            {"auth", !http.token.empty()}});
+    std::thread stopper([&] {
+      int sig = 0;
+      sigwait(&stop_signals, &sig);
+      log_event("stopping", {{"signal", sig}});
+      api.stop();
+    });
+    api.serve();
+    jobs.stop();
+    pthread_kill(stopper.native_handle(), SIGTERM);  // if serve() ended for another reason
+    stopper.join();
+    log_event("stopped");
+    return 0;
+  } catch (const std::exception& e) {
+    log_event("fatal", {{"what", e.what()}});
+    return 1;
+  }
+}
