@@ -1,3 +1,4 @@
 add_executable(recoat main.cpp)
 target_link_libraries(recoat PRIVATE recoat::pipeline recoat::io recoat_flags)
 target_compile_definitions(recoat PRIVATE RECOAT_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_layer.py")
+install(TARGETS recoat RUNTIME DESTINATION bin)

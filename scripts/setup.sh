@@ -11,6 +11,7 @@ pkgs=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
   libsqlite3-dev           # job records of the server
+  libssl-dev               # SHA-256 of result files (server, client); httplib's TLS headers
   python3 python3-jsonschema   # test helpers, schema checks
   python3-h5py python3-matplotlib  # result-file checks, recoat plot
 )

@@ -89,6 +89,18 @@ bool plain_file_name(const std::string& name) {
   return std::regex_match(name, ok) && name.find("..") == std::string::npos;
 }
 
+// The methods each route answers, for 405 and its Allow header (keep in step with routes()).
+std::string allowed_methods(const std::string& path) {
+  static const std::vector<std::pair<std::regex, const char*>> table = {
+      {std::regex("/v1/(health|openapi\\.json|schemas|schemas/[^/]+)"), "GET"},
+      {std::regex("/v1/jobs"), "GET, POST"},
+      {std::regex("/v1/jobs/[0-9a-f]{16}"), "GET, DELETE"},
+      {std::regex("/v1/jobs/[0-9a-f]{16}/(metrics|files|files/.+)"), "GET"}};
+  for (const auto& [re, methods] : table)
+    if (std::regex_match(path, re)) return methods;
+  return "";
+}
+
 }  // namespace
 
 HttpApi::HttpApi(JobService& service, HttpConfig config)
@@ -125,7 +137,10 @@ void HttpApi::routes() {
     if (res.status == 413)
       send_problem(res, req, 413, "too-large", "Request body too large",
                    "the body exceeds " + std::to_string(config_.max_body_bytes) + " bytes (--max-body-bytes)");
-    else if (res.status == 404)
+    else if (res.status == 404 && !allowed_methods(req.path).empty()) {
+      res.set_header("Allow", allowed_methods(req.path));
+      send_problem(res, req, 405, "", "Method not allowed", req.method + " " + req.path + "; allowed: " + allowed_methods(req.path));
+    } else if (res.status == 404)
       send_problem(res, req, 404, "not-found", "Not found", "no route or resource " + req.method + " " + req.path);
     else
       send_problem(res, req, res.status, "", "HTTP error " + std::to_string(res.status), "");
