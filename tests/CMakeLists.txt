@@ -52,3 +52,9 @@ foreach(case quick errors idempotency cancel restart concurrency api)
            $<TARGET_FILE:recoat-server> $<TARGET_FILE:recoat-client> ${PROJECT_SOURCE_DIR})
   set_tests_properties(service.${case} PROPERTIES LABELS service TIMEOUT 600)
 endforeach()
+
+add_executable(recoat_service_tests server/test_job_service.cpp)
+target_compile_definitions(recoat_service_tests PRIVATE RECOAT_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+target_link_libraries(recoat_service_tests PRIVATE recoat_service recoat_flags GTest::gtest_main)
+gtest_discover_tests(recoat_service_tests PROPERTIES LABELS service TIMEOUT 120
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")

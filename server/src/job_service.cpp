@@ -35,6 +35,12 @@ json manifest_of(const fs::path& dir) {
   return list;
 }
 
+std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
 }  // namespace
 
 JobService::JobService(ServiceConfig config) : config_(std::move(config)), store_((fs::create_directories(config_.data_dir / "jobs"), config_.data_dir / "jobs.db")) {
@@ -109,9 +115,8 @@ JobService::Submitted JobService::submit(const std::string& body, const std::str
                       "at most " + std::to_string(config_.max_particles) + " particles on this server (--max-particles)"});
   if (plan.max_simulated_time > config_.max_simulated_time)
     limits.push_back({plan.kind == "custom" ? "duration" : "process",
-                      std::to_string(plan.max_simulated_time) + " s of simulated time at most",
-                      "at most " + std::to_string(config_.max_simulated_time) +
-                          " s on this server (--max-simulated-time)"});
+                      "up to " + number(plan.max_simulated_time) + " s of simulated time",
+                      "at most " + number(config_.max_simulated_time) + " s on this server (--max-simulated-time)"});
   if (!limits.empty())
     throw ServiceError(ServiceError::invalid_spec, "The job exceeds this server's limits", describe(limits), limits);
 
