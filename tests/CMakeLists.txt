@@ -14,6 +14,7 @@ add_executable(recoat_engine_tests
   engine/test_walls.cpp
   engine/test_layer_metrics.cpp
   engine/test_recoating.cpp
+  engine/test_sleep.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
 # ctest runs two tests at once on two cores: one OpenMP thread each (tests that are about

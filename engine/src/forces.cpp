@@ -34,15 +34,18 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
   const Vec3* w = p.w.data();
   const double* radius = p.radius.data();
   const double* inv_r = p.inv_radius.data();
+  const std::uint8_t* asleep = p.asleep.data();
   ContactHistory& h = list.history;
   Vec3* const fs = f_spill ? f_spill - spill_begin : nullptr;  // fs[j] valid for j >= spill_begin
   Vec3* const ts = t_spill ? t_spill - spill_begin : nullptr;
   for (std::size_t i = i0; i < i1; ++i) {
     const Vec3 xi = x[i];
     const double ri = radius[i];
+    const bool i_asleep = asleep[i];
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (Index k = list.start[i]; k < list.start[i + 1]; ++k) {
       const Index j = list.j[k];
+      if (i_asleep && asleep[j]) continue;  // two sleepers: at rest, history frozen
       Vec3* const fj = j < spill_begin ? f + j : fs + j;
       Vec3* const tj = j < spill_begin ? tq + j : ts + j;
       Vec3 d = x[j] - xi;
@@ -114,6 +117,7 @@ void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const
   ContactHistory& h = list.history;
   for (std::size_t k = k0; k < k1; ++k) {
     const Index i = list.particle[k];
+    if (p.asleep[i]) continue;  // near a static wall only (a moving one wakes it)
     const WallPoint wp = closest_point(wall.shape, p.x[i]);
     const double ri = p.radius[i];
     const double g = wp.dist - ri;
@@ -162,20 +166,23 @@ inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid 
 
 }  // namespace
 
-void ForceField::prepare(const PairList& pairs, std::size_t n) {
+void ForceField::prepare(const PairList& pairs, std::size_t n, const std::vector<std::uint8_t>* asleep) {
   const int nt = std::max(1, threads);
   first.assign(nt + 1, n);
   spill_end.assign(nt, n);
   // Cost of particle i ~ kOwn + its pairs + kContact more for each pair in contact (known from
   // the carried-over history; without history every pair counts alike).
-  constexpr double kOwn = 2.0, kContact = 4.0;
+  constexpr double kOwn = 2.0, kContact = 4.0, kSkipped = 0.1;
   std::vector<double> cost(n + 1, 0.0);
   const auto& touching = pairs.history.touching;
   const bool known = pairs.history.tangential || pairs.history.rolling;
+  const std::uint8_t* zz = asleep ? asleep->data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
-    double c = kOwn + (pairs.start[i + 1] - pairs.start[i]);
-    if (known)
-      for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) c += kContact * touching[k];
+    double c = kOwn;
+    for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+      if (zz && zz[i] && zz[pairs.j[k]]) c += kSkipped;
+      else c += 1.0 + (known ? kContact * touching[k] : 0.0);
+    }
     cost[i + 1] = cost[i] + c;
   }
   first[0] = 0;

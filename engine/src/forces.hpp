@@ -54,7 +54,8 @@ struct ForceField {
   // the pair loop. Every sum is thus in a fixed order: bitwise reproducible per thread count.
   std::vector<std::size_t> first, spill_end;
   std::vector<std::vector<Vec3>> f_spill, t_spill;
-  void prepare(const PairList& pairs, std::size_t n);
+  // asleep (may be null): sleepers and their pairs with sleepers cost next to nothing.
+  void prepare(const PairList& pairs, std::size_t n, const std::vector<std::uint8_t>* asleep = nullptr);
   std::vector<ForceTally> tallies_;             // per-thread scratch, reused every step
   std::vector<std::vector<Vec3>> wall_force_;
 

@@ -22,6 +22,8 @@ struct ParticleStore {
   std::vector<int> material;
   std::vector<std::uint64_t> id;
   std::vector<std::uint8_t> fixed;  // 1: velocity prescribed, not integrated
+  std::vector<std::uint8_t> asleep;  // 1: at rest, not integrated (SleepOptions)
+  std::vector<std::uint16_t> calm;   // consecutive sleep checks this particle was calm
 
   std::size_t size() const { return x.size(); }
 
@@ -34,7 +36,7 @@ struct ParticleStore {
     };
     apply(x); apply(v); apply(w); apply(f); apply(t); apply(x_build);
     apply(radius); apply(inv_radius); apply(mass); apply(inv_mass); apply(inv_inertia);
-    apply(material); apply(id); apply(fixed);
+    apply(material); apply(id); apply(fixed); apply(asleep); apply(calm);
   }
 };
 

@@ -41,6 +41,7 @@ Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(
   p.f.assign(n, Vec3::Zero()); p.t.assign(n, Vec3::Zero()); p.x_build.resize(n);
   p.radius.resize(n); p.inv_radius.resize(n); p.mass.resize(n); p.inv_mass.resize(n);
   p.inv_inertia.resize(n); p.material.resize(n); p.id.resize(n); p.fixed.resize(n);
+  p.asleep.assign(n, 0); p.calm.assign(n, 0);
   double r_min = INFINITY, r_max = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const Particle& q = scene.particles[i];
@@ -58,9 +59,10 @@ Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(
     r_max = std::max(r_max, r);
   }
   dt_crit = detail::critical_time_step(scene);
-  dt = opt.time_step > 0.0 ? opt.time_step : dt_crit;
+  dt = opt.time_step > 0.0 ? opt.time_step : dt_crit * (opt.time_step_factor / 0.2);
   skin = detail::effective_skin(scene, opt);
   pair_extra = field.pair_law.reach() + skin;
+  wake_distance = opt.sleep.wake_distance > 0 ? opt.sleep.wake_distance : 2.0 * r_max + skin;
   for (const auto& w : scene.walls) walls.push_back({w, Vec3::Zero(), 0.0});
   wall_lists.resize(walls.size());
   grid.setup(box, 2.0 * r_max + pair_extra);
@@ -141,7 +143,8 @@ void Simulation::Impl::rebuild() {
     if (w < old_walls.size()) detail::transfer_history(old_walls[w], order, n_old, list);
     walls[w].travel_since_build = 0.0;
   }
-  field.prepare(pairs, n);
+  field.prepare(pairs, n, opt.sleep.enabled ? &p.asleep : nullptr);
+  asleep_at_prepare = asleep_count;
   p.x_build = p.x;
   need_rebuild = false;
   ++rebuilds;
@@ -204,7 +207,7 @@ void Simulation::Impl::advance() {
   bool bad = false, outside = false;
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(max : disp2) reduction(|| : bad, outside)
   for (std::size_t i = 0; i < n; ++i) {
-    if (!p.fixed[i]) {
+    if (!p.fixed[i] && !p.asleep[i]) {
       p.v[i] += h * (p.f[i] * p.inv_mass[i] + g);
       p.w[i] += (h * p.inv_inertia[i]) * p.t[i];
     }
@@ -234,7 +237,7 @@ void Simulation::Impl::advance() {
   evaluate_forces();
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(|| : bad)
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.fixed[i]) continue;
+    if (p.fixed[i] || p.asleep[i]) continue;
     p.v[i] += h * (p.f[i] * p.inv_mass[i] + g);
     p.w[i] += (h * p.inv_inertia[i]) * p.t[i];
     bad = bad || !std::isfinite(p.v[i].sum() + p.w[i].sum());
@@ -250,8 +253,82 @@ void Simulation::Impl::advance() {
   const double power = driven_power();
   wall_work += 0.5 * (wall_power + power) * dt;
   wall_power = power;
+  if (opt.sleep.enabled && steps % opt.sleep.check_interval == 0) update_sleep();
   if (steps % opt.energy_check_interval == 0) check_kinetic_energy();
   if (opt.diagnostics_interval && steps % opt.diagnostics_interval == 0) log.push_back(diagnostics_now());
+}
+
+void Simulation::Impl::update_sleep() {
+  const std::size_t n = p.size();
+  const SleepOptions& o = opt.sleep;
+  const double vs2 = o.speed * o.speed, as2 = o.acceleration * o.acceleration;
+  const auto needed = static_cast<std::uint16_t>(
+      std::clamp(std::ceil(o.window / (double(o.check_interval) * dt)), 1.0, 65000.0));
+  const Vec3 g = scene.gravity;
+  std::vector<const detail::WallState*> moving_walls;
+  for (const auto& w : walls)
+    if (w.wall.velocity.squaredNorm() > 0) moving_walls.push_back(&w);
+  moving.resize(n);
+  std::size_t count = 0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : count)
+  for (std::size_t i = 0; i < n; ++i) {
+    bool near_wall = false;
+    for (const auto* w : moving_walls)
+      near_wall = near_wall || detail::closest_point(w->wall.shape, p.x[i]).dist - p.radius[i] < wake_distance;
+    if (p.fixed[i]) {  // prescribed motion: never sleeps, wakes sleepers when it moves
+      moving[i] = p.v[i].squaredNorm() > 0 || p.w[i].squaredNorm() > 0;
+      continue;
+    }
+    if (p.asleep[i]) {
+      moving[i] = 0;
+      if (near_wall) p.asleep[i] = 0, p.calm[i] = 0;
+      else ++count;
+      continue;
+    }
+    const double v2 = p.v[i].squaredNorm(), w2 = p.w[i].squaredNorm() * p.radius[i] * p.radius[i];
+    const double a2 = (p.f[i] * p.inv_mass[i] + g).squaredNorm();
+    moving[i] = v2 > 4 * vs2 || w2 > 4 * vs2 || a2 > 4 * as2;
+    const bool calm = v2 < vs2 && w2 < vs2 && a2 < as2 && !near_wall;
+    p.calm[i] = calm ? static_cast<std::uint16_t>(std::min<int>(p.calm[i] + 1, 65000)) : 0;
+    if (p.calm[i] >= needed) {
+      p.asleep[i] = 1;
+      p.v[i].setZero();
+      p.w[i].setZero();
+      ++count;
+    }
+  }
+  // A sleeper wakes when an awake partner within the pair list's reach is moving. Serial: a
+  // woken particle is not `moving`, so this cannot cascade within one check.
+  if (count > 0) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+        const Index j = pairs.j[k];
+        if (p.asleep[i] == p.asleep[j]) continue;
+        const Index s = p.asleep[i] ? static_cast<Index>(i) : j, a = p.asleep[i] ? j : static_cast<Index>(i);
+        if (!moving[a]) continue;
+        Vec3 d = p.x[j] - p.x[i];
+        if (pairs.image[k] != detail::PeriodicBox::kNoShift) d += box.shift[pairs.image[k]];
+        const double reach = p.radius[i] + p.radius[j] + pair_extra;
+        if (d.squaredNorm() < reach * reach) {
+          p.asleep[s] = 0;
+          p.calm[s] = 0;
+          --count;
+        }
+      }
+  }
+  asleep_count = count;
+  // Re-balance the threads' work when the sleeping set has changed by more than 5 %.
+  if (threads > 1 && (asleep_count > asleep_at_prepare ? asleep_count - asleep_at_prepare
+                                                       : asleep_at_prepare - asleep_count) > n / 20) {
+    field.prepare(pairs, n, &p.asleep);
+    asleep_at_prepare = asleep_count;
+  }
+}
+
+void Simulation::Impl::wake_all() {
+  std::fill(p.asleep.begin(), p.asleep.end(), 0);
+  std::fill(p.calm.begin(), p.calm.end(), 0);
+  asleep_count = 0;
 }
 
 void Simulation::Impl::check_kinetic_energy() {
@@ -289,6 +366,7 @@ Diagnostics Simulation::Impl::diagnostics_now() const {
     const double s2 = p.v[i].squaredNorm();
     d.max_speed = std::max(d.max_speed, std::sqrt(s2));
     if (std::sqrt(s2) < opt.rest_speed) ++d.at_rest;
+    d.asleep += p.asleep[i];
     if (p.fixed[i]) continue;
     d.kinetic_translational += 0.5 * p.mass[i] * s2;
     d.kinetic_rotational += 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i];
@@ -357,6 +435,7 @@ void Simulation::set_gravity(const Vec3& gravity) {
   // Keep the energy balance continuous: re-base E(0) on the new potential.
   const double before = impl_->gravity_potential(), before_min = impl_->gravity_potential_min();
   impl_->scene.gravity = gravity;
+  impl_->wake_all();
   impl_->energy0 += impl_->gravity_potential() - before;
   impl_->budget0 += (impl_->gravity_potential() - before) - (impl_->gravity_potential_min() - before_min);
 }

@@ -35,7 +35,14 @@ struct Simulation::Impl {
   double budget0 = 0.0;  // E(0) - min over the domain of the gravity potential
   double removed_energy = 0.0;  // energy carried out of the domain by removed particles
 
+  // Sleeping (SleepOptions): scratch of the checks, and the sleeper count at the last re-balance.
+  std::vector<std::uint8_t> moving;
+  std::size_t asleep_count = 0, asleep_at_prepare = 0;
+  double wake_distance = 0.0;
+
   Impl(Scene s, SimulationOptions o);
+  void update_sleep();
+  void wake_all();
   void rebuild();
   void evaluate_forces();
   void advance();

@@ -163,6 +163,16 @@ std::vector<FieldError> validate(const Scene& scene, const SimulationOptions& op
   if (!(opt.kinetic_energy_factor > 1.0)) c.add("options.kinetic_energy_factor", text(opt.kinetic_energy_factor), "> 1");
   if (opt.energy_check_interval < 1) c.add("options.energy_check_interval", "0", ">= 1");
   c.non_negative("options.rest_speed", opt.rest_speed);
+  if (!(opt.time_step_factor > 0.0 && opt.time_step_factor <= (opt.allow_unsafe_time_step ? 2.0 : 0.2)))
+    c.add("options.time_step_factor", text(opt.time_step_factor),
+          opt.allow_unsafe_time_step ? "(0, 2]" : "(0, 0.2] (set allow_unsafe_time_step for more)");
+  if (opt.sleep.enabled) {
+    c.positive("options.sleep.speed", opt.sleep.speed);
+    c.positive("options.sleep.acceleration", opt.sleep.acceleration);
+    c.positive("options.sleep.window", opt.sleep.window);
+    c.non_negative("options.sleep.wake_distance", opt.sleep.wake_distance);
+    if (opt.sleep.check_interval < 1) c.add("options.sleep.check_interval", "0", ">= 1 step");
+  }
   if (!c.errors.empty()) return c.errors;
 
   // Checks that need a valid scene.

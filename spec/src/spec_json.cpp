@@ -196,6 +196,17 @@ void read_numerics(Reader& numerics, SimulationOptions& o) {
   o.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
   o.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
   o.max_relative_overlap = numerics.number("max_relative_overlap", o.max_relative_overlap, 0, 10, true);
+  o.time_step_factor = numerics.number("time_step_factor", o.time_step_factor, 0, 2, true, false,
+                                       "(time step / sqrt(m_min/k_N); above 0.2 only with allow_unsafe_time_step)");
+  Reader sleep = numerics.object("sleep");
+  SleepOptions& z = o.sleep;
+  z.enabled = sleep.boolean("enabled", z.enabled);
+  z.speed = sleep.number("speed", z.speed, 0, 10, true, false, "m/s");
+  z.acceleration = sleep.number("acceleration", z.acceleration, 0, 1e4, true, false, "m/s^2");
+  z.window = sleep.number("window", z.window, 0, 10, true, false, "s");
+  z.check_interval = static_cast<std::uint64_t>(sleep.integer("check_interval", static_cast<long long>(z.check_interval), 1, 100000));
+  z.wake_distance = sleep.number("wake_distance", z.wake_distance, 0, 0.1, false, false, "m (0: largest diameter + skin)");
+  sleep.finish();
   numerics.finish();
 }
 

@@ -25,6 +25,7 @@ struct Diagnostics {
   std::uint64_t contacts_particle = 0;
   std::uint64_t contacts_wall = 0;
   std::uint64_t at_rest = 0;          // particles with speed below rest_speed
+  std::uint64_t asleep = 0;           // particles asleep (SleepOptions)
   double max_speed = 0.0;             // [m/s]
   std::uint64_t neighbor_rebuilds = 0;
 };

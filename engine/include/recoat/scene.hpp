@@ -71,10 +71,33 @@ enum class NeighborSearch {
   brute_force  // all pairs, O(N^2): the reference the tests hold the fast path to
 };
 
+// Particles at rest far from any moving wall sleep: they are neither integrated nor do their
+// contacts with other sleepers cost anything, until something moving comes within reach.
+// Every check_interval steps a free particle counts as calm when |v| < speed, |w| R < speed and
+// its net acceleration |F/m + g| < acceleration; calm at `window` seconds' worth of consecutive
+// checks and farther than wake_distance from every moving wall, it falls asleep (v = w = 0).
+// A sleeper wakes when a moving wall comes within wake_distance, or when an awake particle of
+// its pair list within the list's reach is moving (|v| or |w| R above 2 x speed, or acceleration
+// above 2 x acceleration: the factor 2 keeps a calm neighbour from waking the bed). Between
+// checks a sleeper acts on awake particles as an immovable sphere; its static wall contacts are
+// not evaluated (the force on a static wall then misses them). Off by default in the engine;
+// the recoating process turns it on (its error is measured in bench/).
+struct SleepOptions {
+  bool enabled = false;
+  double speed = 2e-4;         // [m/s]
+  double acceleration = 2.0;   // [m/s^2]
+  double window = 5e-4;        // [s]
+  std::uint64_t check_interval = 10;  // steps
+  double wake_distance = 0.0;  // [m] surface-to-wall distance; 0: the largest diameter + skin
+};
+
 struct SimulationOptions {
   // Time step [s]. 0 selects 0.2*sqrt(m_min/k_N,max) (model.md section 2). A larger value is
   // refused unless allow_unsafe_time_step is set.
   double time_step = 0.0;
+  // With time_step = 0 the step is time_step_factor * sqrt(m_min/k_N,max); above 0.2 only with
+  // allow_unsafe_time_step (bench/ measures the error of larger factors).
+  double time_step_factor = 0.2;
   bool allow_unsafe_time_step = false;
   int threads = 0;  // OpenMP threads; 0 = OpenMP's default
   NeighborSearch neighbor_search = NeighborSearch::cell_grid;
@@ -97,6 +120,7 @@ struct SimulationOptions {
   // Record Diagnostics every this many steps into Simulation::diagnostics_log() (0: never; the
   // energy pass then runs only when diagnostics() is called).
   std::uint64_t diagnostics_interval = 0;
+  SleepOptions sleep;
 };
 
 }  // namespace recoat
