@@ -5,7 +5,14 @@
 // particle-step (a particle-step is one particle advanced by one time step).
 //
 //   settle_bench [--particles 5000,20000] [--threads 1,2] [--steps 4000] [--gamma 0,1e-4] [--skin m]
-//                [--warmup STEPS] [--repeat R]
+//                [--warmup STEPS] [--repeat R] [--sleep 0|1] [--sort 0|1] [--cutoff 0|1]
+//                [--slip 4c|cs] [--write-lammps DATA_FILE] [--write-final CSV]
+// --sleep switches sleeping particles on, --sort 0 the cell-order re-sort off, --cutoff 0 the
+// normal tension cut-off off and --slip cs the Cundall-Strack slip rule on (as in LAMMPS'
+// hooke + linear_history); --write-lammps writes the initial particles as a LAMMPS data file
+// (atom_style sphere) of the first scene; --write-final the settled bed (x,y,z,r) of the last.
+// Every run also reports the settled bed's height (twice the volume-weighted mean centre
+// height) and its packing fraction (particle volume over side^2 x height), for comparisons.
 // --warmup runs that many steps untimed first (e.g. to time the settled bed only); --repeat times
 // R blocks of --steps and reports the fastest and the median block (this machine is noisy).
 #include <omp.h>
@@ -33,7 +40,12 @@ std::vector<T> parse_list(const std::string& s) {
   return out;
 }
 
-recoat::Scene settling_scene(std::size_t n, double gamma, std::uint64_t seed) {
+struct Toggles {
+  bool cutoff = true;
+  recoat::SlipHistory slip = recoat::SlipHistory::skip_after_slip;
+};
+
+recoat::Scene settling_scene(std::size_t n, double gamma, std::uint64_t seed, const Toggles& tg) {
   const double pitch = 2.0 * 22e-6 * 1.05;
   const double side = pitch * std::ceil(std::sqrt(n / 10.0));  // about ten layers
   const double height = pitch * (std::ceil(n / std::pow(std::floor(side / pitch), 2)) + 1);
@@ -45,8 +57,39 @@ recoat::Scene settling_scene(std::size_t n, double gamma, std::uint64_t seed) {
   auto& law = s.interactions[0];
   law.adhesion.surface_energy = gamma;
   law.normal.stiffness = 0.05 * std::max(1.0, gamma / 1e-4);
+  law.normal.tension_cutoff = tg.cutoff;
+  law.tangential.slip_history = tg.slip;
   s.walls.push_back({"substrate", recoat::Plane{{0, 0, 0}, {0, 0, 1}}, {0, 0, 0}, 0});
   return s;
+}
+
+void write_lammps_data(const std::string& file, const recoat::Scene& s) {
+  FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + file);
+  std::fprintf(f, "recoat settle_bench scene (SI units, atom_style sphere)\n\n%zu atoms\n1 atom types\n\n",
+               s.particles.size());
+  std::fprintf(f, "%.10g %.10g xlo xhi\n%.10g %.10g ylo yhi\n%.10g %.10g zlo zhi\n\nAtoms # sphere\n\n",
+               s.domain.lo.x(), s.domain.hi.x(), s.domain.lo.y(), s.domain.hi.y(), s.domain.lo.z(), s.domain.hi.z());
+  for (const auto& p : s.particles)
+    std::fprintf(f, "%llu 1 %.10g %.10g %.10g %.10g %.10g\n", static_cast<unsigned long long>(p.id + 1), 2 * p.radius,
+                 s.materials[0].density, p.position.x(), p.position.y(), p.position.z());
+  std::fclose(f);
+}
+
+struct Bed {
+  double height = 0, packing_fraction = 0;
+};
+Bed bed_of(const recoat::ParticleSnapshot& p, double side) {
+  double vol = 0, vz = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v = 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
+    vol += v;
+    vz += v * p.position[i].z();
+  }
+  Bed b;
+  b.height = 2 * vz / vol;
+  b.packing_fraction = vol / (side * side * b.height);
+  return b;
 }
 
 }  // namespace
@@ -59,6 +102,9 @@ int main(int argc, char** argv) {
   double skin = 0.0;
   std::uint64_t warmup = 0;
   int repeat = 1;
+  bool sleep = false, sort = true;
+  Toggles tg;
+  std::string lammps_file, final_file;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a], v = argv[a + 1];
     if (k == "--particles") sizes = parse_list<std::size_t>(v);
@@ -68,6 +114,12 @@ int main(int argc, char** argv) {
     else if (k == "--skin") skin = std::stod(v);
     else if (k == "--warmup") warmup = std::stoull(v);
     else if (k == "--repeat") repeat = std::stoi(v);
+    else if (k == "--sleep") sleep = v == "1";
+    else if (k == "--sort") sort = v != "0";
+    else if (k == "--cutoff") tg.cutoff = v != "0";
+    else if (k == "--slip") tg.slip = v == "cs" ? recoat::SlipHistory::always_increment : recoat::SlipHistory::skip_after_slip;
+    else if (k == "--write-lammps") lammps_file = v;
+    else if (k == "--write-final") final_file = v;
     else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
   std::printf("[\n");
@@ -78,7 +130,14 @@ int main(int argc, char** argv) {
         recoat::SimulationOptions o;
         o.threads = t;
         o.skin = skin;
-        recoat::Simulation sim(settling_scene(n, gamma, 1), o);
+        o.sleep.enabled = sleep;
+        o.sort_particles = sort;
+        const recoat::Scene scene = settling_scene(n, gamma, 1, tg);
+        if (!lammps_file.empty()) {
+          write_lammps_data(lammps_file, scene);
+          lammps_file.clear();
+        }
+        recoat::Simulation sim(scene, o);
         sim.run(warmup);
         std::vector<double> walls;
         for (int r = 0; r < repeat; ++r) {
@@ -89,17 +148,29 @@ int main(int argc, char** argv) {
         std::sort(walls.begin(), walls.end());
         const double wall = walls.front(), median = walls[walls.size() / 2];
         const auto d = sim.diagnostics();
+        const recoat::ParticleSnapshot snap = sim.snapshot();
+        const Bed bed = bed_of(snap, scene.domain.hi.x() - scene.domain.lo.x());
+        if (!final_file.empty()) {
+          FILE* f = std::fopen(final_file.c_str(), "w");
+          std::fprintf(f, "x,y,z,r\n");
+          for (std::size_t i = 0; i < snap.size(); ++i)
+            std::fprintf(f, "%.10g,%.10g,%.10g,%.10g\n", snap.position[i].x(), snap.position[i].y(), snap.position[i].z(), snap.radius[i]);
+          std::fclose(f);
+        }
         const double ps = double(steps) * double(sim.particle_count());
         std::printf("%s  {\"scene\": \"settle\", \"particles\": %zu, \"surface_energy\": %g, \"threads\": %d, "
                     "\"warmup_steps\": %llu, \"steps\": %llu, \"repeat\": %d, \"time_step\": %.4g, \"wall_time\": %.3f, "
                     "\"particle_steps_per_second\": %.4g, \"ns_per_particle_step\": %.2f, "
                     "\"ns_per_particle_step_median\": %.2f, \"neighbor_rebuilds\": %llu, \"coordination_number\": %.3f, \"pairs_per_particle\": %.2f, "
-                    "\"peak_relative_overlap\": %.4f}",
+                    "\"peak_relative_overlap\": %.4f, \"sleep\": %s, \"sort\": %s, \"tension_cutoff\": %s, \"slip\": \"%s\", "
+                    "\"asleep\": %llu, \"bed_height\": %.6g, \"bed_packing_fraction\": %.5f}",
                     first ? "" : ",\n", sim.particle_count(), gamma, t, static_cast<unsigned long long>(warmup),
                     static_cast<unsigned long long>(steps), repeat, sim.time_step(), wall, ps / wall, 1e9 * wall / ps,
                     1e9 * median / ps, static_cast<unsigned long long>(d.neighbor_rebuilds), d.coordination_number,
                     double(sim.neighbor_pairs().size()) / double(sim.particle_count()),
-                    d.peak_relative_overlap);
+                    d.peak_relative_overlap, sleep ? "true" : "false", sort ? "true" : "false", tg.cutoff ? "true" : "false",
+                    tg.slip == recoat::SlipHistory::always_increment ? "cs" : "4c", static_cast<unsigned long long>(d.asleep),
+                    bed.height, bed.packing_fraction);
         std::fflush(stdout);
         first = false;
       }

@@ -194,7 +194,7 @@ void Simulation::Impl::fail(Diagnosis d) {
   d.step = steps;
   d.time = time;
   if (d.hint.empty())
-    d.hint = "time step " + fmt(dt) + " s against the bound 0.2*sqrt(m_min/k_N) = " + fmt(dt_crit) +
+    d.hint = "time step " + fmt(dt) + " s against the bound 0.2*sqrt(m_min/k_N) (shortened for strong damping) = " + fmt(dt_crit) +
              " s; reduce time_step, or check the initial configuration and the wall speeds";
   throw UnstableRun(std::move(d));
 }

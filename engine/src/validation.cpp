@@ -76,9 +76,22 @@ double critical_time_step(const Scene& scene) {
     if (p.material < 0 || p.material >= static_cast<int>(scene.materials.size())) continue;
     m_min = std::min(m_min, 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3) * scene.materials[p.material].density);
   }
-  for (const auto& law : scene.interactions) k_max = std::max(k_max, law.normal.stiffness);
+  // Damping ratio of the linear spring-dashpot, zeta = -ln e / sqrt(pi^2 + ln^2 e).
+  auto zeta = [](double e) {
+    const double l = std::log(std::max(e, 1e-12));
+    return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+  };
+  double zeta_max = 0.0;
+  for (const auto& law : scene.interactions) {
+    k_max = std::max(k_max, law.normal.stiffness);
+    zeta_max = std::max(zeta_max, zeta(law.normal.restitution));
+  }
   if (!(k_max > 0.0) || !std::isfinite(m_min)) return INFINITY;
-  return 0.2 * std::sqrt(m_min / k_max);
+  // A small particle with n contacts feels the sum of their dashpots, and the explicit kick is
+  // stable only while dt * sum(c) / m stays below about 1: with the paper's e = 0.4 the spring
+  // bound governs, a more strongly damped law shrinks the step in proportion (e = 0.01 at
+  // 0.2 sqrt(m/k) was stopped by the energy guard in bench/stress.py; at 0.1 it runs).
+  return 0.2 * std::sqrt(m_min / k_max) * std::min(1.0, zeta(0.4) / zeta_max);
 }
 
 double effective_skin(const Scene& scene, const SimulationOptions& options) {
@@ -179,7 +192,7 @@ std::vector<FieldError> validate(const Scene& scene, const SimulationOptions& op
   const double bound = detail::critical_time_step(scene);
   if (opt.time_step > bound && !opt.allow_unsafe_time_step)
     c.add("options.time_step", text(opt.time_step),
-          "<= " + text(bound) + " s = 0.2*sqrt(m_min/k_N) for this scene (set allow_unsafe_time_step to override)");
+          "<= " + text(bound) + " s = 0.2*sqrt(m_min/k_N) (shortened for strong damping) for this scene (set allow_unsafe_time_step to override)");
   const detail::ResolvedLaw pp(scene.interactions[0]);
   const double range = 2.0 * r_max + pp.reach() + detail::effective_skin(scene, opt);
   for (int a = 0; a < 3; ++a)

@@ -92,8 +92,9 @@ struct SleepOptions {
 };
 
 struct SimulationOptions {
-  // Time step [s]. 0 selects 0.2*sqrt(m_min/k_N,max) (model.md section 2). A larger value is
-  // refused unless allow_unsafe_time_step is set.
+  // Time step [s]. 0 selects 0.2*sqrt(m_min/k_N,max) (model.md section 2), shortened by
+  // zeta(0.4)/zeta_max for laws more strongly damped than e = 0.4 (zeta the damping ratio). A
+  // larger value is refused unless allow_unsafe_time_step is set.
   double time_step = 0.0;
   // With time_step = 0 the step is time_step_factor * sqrt(m_min/k_N,max); above 0.2 only with
   // allow_unsafe_time_step (bench/ measures the error of larger factors).

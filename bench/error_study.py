@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Error against run time (issue 5, item 3) on a recoating scene.
+
+usage: error_study.py RECOAT SPEC OUTDIR [--seeds 1,2,3] [--threads 2] [--variants a,b,...]
+A reference run (time step factor 0.05, nothing skipped) per size-distribution seed; then each
+variant per seed. For every variant: the mean run time over seeds and, for the mean and std of
+Phi_t and of z_int, the mean absolute difference from the same seed's reference, next to the
+seed-to-seed spread of the references (the sample std over seeds: the noise floor). Writes
+OUTDIR/error-runs.csv (every run), OUTDIR/error-summary.json, OUTDIR/error-pareto.png.
+"""
+import argparse
+import copy
+import csv
+import json
+import os
+import statistics
+import subprocess
+
+VARIANTS = {  # name -> (numerics overrides, contact overrides)
+    "reference (0.05)": ({"time_step_factor": 0.05}, {}),
+    "factor 0.1": ({"time_step_factor": 0.1}, {}),
+    "factor 0.2 (default)": ({"time_step_factor": 0.2}, {}),
+    "factor 0.3": ({"time_step_factor": 0.3, "allow_unsafe_time_step": True}, {}),
+    "factor 0.4": ({"time_step_factor": 0.4, "allow_unsafe_time_step": True}, {}),
+    "0.2 + sleep": ({"time_step_factor": 0.2, "sleep": {"enabled": True}}, {}),
+    "0.3 + sleep": ({"time_step_factor": 0.3, "allow_unsafe_time_step": True, "sleep": {"enabled": True}}, {}),
+    "0.2 + Cundall-Strack slip": ({"time_step_factor": 0.2}, {"slip_history": "always_increment"}),
+}
+METRICS = [("phi_mean", "packing_fraction", "mean"), ("phi_std", "packing_fraction", "std"),
+           ("z_mean", "layer_height", "mean"), ("z_std", "layer_height", "std")]
+
+
+def run(recoat, spec, name, seed, threads, out):
+    numerics, contact = VARIANTS[name]
+    s = copy.deepcopy(spec)
+    s.setdefault("powder", {})["seed"] = seed
+    s["numerics"] = dict(s.get("numerics", {}), **numerics)
+    s["contact"] = dict(s.get("contact", {}), **contact)
+    tag = f"{name.split()[0].replace('(', '')}-{len(out)}"
+    d = os.path.join(OUTDIR, "runs", f"{abs(hash((name, seed))) % 10**8}")
+    os.makedirs(d, exist_ok=True)
+    path = os.path.join(d, "spec.json")
+    json.dump(s, open(path, "w"), indent=1)
+    r = subprocess.run([recoat, "run", path, "-o", d, "--threads", str(threads)], capture_output=True, text=True)
+    row = {"variant": name, "seed": seed, "exit": r.returncode}
+    if r.returncode == 0:
+        m = json.load(open(os.path.join(d, "metrics.json")))
+        row.update(wall_time=m["run"]["wall_time"], steps=m["run"]["steps"], time_step=m["run"]["time_step"],
+                   lost=m["particles"]["lost"], **{k: m[a][b] for k, a, b in METRICS})
+    else:
+        row["error"] = (r.stderr.strip().splitlines() or [""])[-1]
+    out.append(row)
+    print(f"{name:28s} seed {seed}: " + (f"{row['wall_time']:.1f} s, Phi {row['phi_mean']:.4f} +- {row['phi_std']:.4f}, "
+                                         f"z {row['z_mean']*1e6:.2f} +- {row['z_std']*1e6:.2f} um" if r.returncode == 0
+                                         else f"exit {r.returncode}: {row['error']}"), flush=True)
+    return row
+
+
+def main():
+    global OUTDIR
+    ap = argparse.ArgumentParser()
+    ap.add_argument("recoat")
+    ap.add_argument("spec")
+    ap.add_argument("outdir")
+    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--variants", default=",".join(VARIANTS))
+    a = ap.parse_args()
+    OUTDIR = a.outdir
+    os.makedirs(OUTDIR, exist_ok=True)
+    spec = json.load(open(a.spec))
+    seeds = [int(s) for s in a.seeds.split(",")]
+    names = [n for n in VARIANTS if n in a.variants.split(",")]
+    if "reference (0.05)" not in names:
+        names.insert(0, "reference (0.05)")
+    rows = []
+    for seed in seeds:
+        for name in names:
+            run(a.recoat, spec, name, seed, a.threads, rows)
+    with open(os.path.join(OUTDIR, "error-runs.csv"), "w", newline="") as f:
+        keys = ["variant", "seed", "exit", "wall_time", "steps", "time_step", "lost"] + [k for k, _, _ in METRICS] + ["error"]
+        w = csv.DictWriter(f, keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in keys})
+    ref = {r["seed"]: r for r in rows if r["variant"] == "reference (0.05)" and r["exit"] == 0}
+    noise = {k: statistics.stdev([ref[s][k] for s in ref]) if len(ref) > 1 else float("nan") for k, _, _ in METRICS}
+    summary = {"scene": spec.get("name", a.spec), "seeds": seeds, "threads": a.threads, "noise_floor": noise, "variants": []}
+    for name in names:
+        mine = [r for r in rows if r["variant"] == name and r["exit"] == 0 and r["seed"] in ref]
+        if not mine:
+            summary["variants"].append({"variant": name, "completed": 0})
+            continue
+        v = {"variant": name, "completed": len(mine), "wall_time": statistics.mean(r["wall_time"] for r in mine)}
+        for k, _, _ in METRICS:
+            v[f"error_{k}"] = statistics.mean(abs(r[k] - ref[r["seed"]][k]) for r in mine)
+            v[f"error_{k}_over_noise"] = v[f"error_{k}"] / noise[k] if noise[k] > 0 else float("nan")
+        v["worst_error_over_noise"] = max(v[f"error_{k}_over_noise"] for k, _, _ in METRICS)
+        summary["variants"].append(v)
+    json.dump(summary, open(os.path.join(OUTDIR, "error-summary.json"), "w"), indent=2)
+    print("\n| variant | run time [s] | err Phi mean | err Phi std | err z mean [um] | err z std [um] | worst err / noise |")
+    print("|---|---|---|---|---|---|---|")
+    for v in summary["variants"]:
+        if not v.get("completed"):
+            print(f"| {v['variant']} | failed | | | | | |")
+            continue
+        print(f"| {v['variant']} | {v['wall_time']:.1f} | {v['error_phi_mean']:.4f} | {v['error_phi_std']:.4f} | "
+              f"{v['error_z_mean']*1e6:.2f} | {v['error_z_std']*1e6:.2f} | {v['worst_error_over_noise']:.2f} |")
+    print(f"| noise floor (seed-to-seed std of the reference) | | {noise['phi_mean']:.4f} | {noise['phi_std']:.4f} | "
+          f"{noise['z_mean']*1e6:.2f} | {noise['z_std']*1e6:.2f} | 1 |")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for v in summary["variants"]:
+            if v.get("completed") and v["variant"] != "reference (0.05)":
+                ax.scatter(v["wall_time"], v["worst_error_over_noise"], s=40)
+                ax.annotate(v["variant"], (v["wall_time"], v["worst_error_over_noise"]), fontsize=8,
+                            xytext=(4, 4), textcoords="offset points")
+        ax.axhline(1.0, color="grey", ls="--", lw=1)
+        ax.text(ax.get_xlim()[0], 1.02, "seed-to-seed noise floor", fontsize=8, color="grey")
+        ax.set_xlabel("run time [s] (mean over seeds)")
+        ax.set_ylabel("worst error / noise floor (Phi_t, z_int mean and std)")
+        ax.set_title(f"Error against run time: {summary['scene']}, seeds {a.seeds}")
+        fig.tight_layout()
+        fig.savefig(os.path.join(OUTDIR, "error-pareto.png"), dpi=110)
+    except ImportError:
+        pass
+
+
+if __name__ == "__main__":
+    main()
