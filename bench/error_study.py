@@ -96,6 +96,12 @@ def main():
             v[f"error_{k}"] = statistics.mean(abs(r[k] - ref[r["seed"]][k]) for r in mine)
             v[f"error_{k}_over_noise"] = v[f"error_{k}"] / noise[k] if noise[k] > 0 else float("nan")
         v["worst_error_over_noise"] = max(v[f"error_{k}_over_noise"] for k, _, _ in METRICS)
+        # The chaotic dynamics make any change a new realization, so the per-seed error is about
+        # sqrt(2) x the noise floor even for an exact method; a bias shows in the seed means.
+        for k, _, _ in METRICS:
+            v[f"bias_{k}"] = statistics.mean(r[k] for r in mine) - statistics.mean(ref[r["seed"]][k] for r in mine)
+        v["worst_bias_over_noise_of_mean"] = max(abs(v[f"bias_{k}"]) / (noise[k] / len(mine) ** 0.5)
+                                                 for k, _, _ in METRICS if noise[k] > 0)
         summary["variants"].append(v)
     json.dump(summary, open(os.path.join(OUTDIR, "error-summary.json"), "w"), indent=2)
     print("\n| variant | run time [s] | err Phi mean | err Phi std | err z mean [um] | err z std [um] | worst err / noise |")

@@ -2,6 +2,8 @@
 // causes is caught by a guard with a diagnosis, not by a crash or NaN results.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "scenes.hpp"
 
 namespace recoat::test {
@@ -93,6 +95,28 @@ TEST(Stability, DefaultStepRunsTheSameHeapCleanly) {
   EXPECT_TRUE(std::isfinite(d.total_energy));
   EXPECT_GT(d.dissipated_work, 0.0);
   EXPECT_LT(d.peak_relative_overlap, 0.25);
+}
+
+// A strongly damped law (e = 0.01, damping ratio 0.83) shortens the default step by
+// zeta(0.4)/zeta(0.01) = 0.339, and a heap settles under it without tripping a guard; at the
+// undamped bound 0.2 sqrt(m/k) the same heap is caught by the energy guard.
+TEST(Stability, StrongDampingShortensTheDefaultStepAndRunsCleanly) {
+  Scene s = dense_heap();
+  const double bound_04 = Simulation(s).critical_time_step();
+  s.interactions[0].normal.restitution = 0.01;
+  s.interactions[0].adhesion.surface_energy = 1e-4;
+  const double bound_001 = Simulation(s).critical_time_step();
+  const double zeta = [](double e) { return -std::log(e) / std::sqrt(M_PI * M_PI + std::log(e) * std::log(e)); }(0.4) /
+                      [](double e) { return -std::log(e) / std::sqrt(M_PI * M_PI + std::log(e) * std::log(e)); }(0.01);
+  EXPECT_NEAR(bound_001 / bound_04, zeta, 1e-12);
+  Simulation sim(s);
+  EXPECT_NO_THROW(sim.run(20000));
+  EXPECT_TRUE(std::isfinite(sim.diagnostics().total_energy));
+  SimulationOptions o;
+  o.time_step = bound_04;
+  o.allow_unsafe_time_step = true;
+  Simulation fast(s, o);
+  EXPECT_THROW(fast.run(20000), UnstableRun);
 }
 
 }  // namespace
