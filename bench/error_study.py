@@ -13,8 +13,13 @@ import copy
 import csv
 import json
 import os
+import re
 import statistics
 import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import summarize  # noqa: E402
 
 VARIANTS = {  # name -> (numerics overrides, contact overrides)
     "reference (0.05)": ({"time_step_factor": 0.05}, {}),
@@ -36,8 +41,8 @@ def run(recoat, spec, name, seed, threads, out):
     s.setdefault("powder", {})["seed"] = seed
     s["numerics"] = dict(s.get("numerics", {}), **numerics)
     s["contact"] = dict(s.get("contact", {}), **contact)
-    tag = f"{name.split()[0].replace('(', '')}-{len(out)}"
-    d = os.path.join(OUTDIR, "runs", f"{abs(hash((name, seed))) % 10**8}")
+    slug = re.sub(r"[^a-z0-9.]+", "-", name.lower()).strip("-")
+    d = os.path.join(OUTDIR, "runs", f"{slug}-seed{seed}")
     os.makedirs(d, exist_ok=True)
     path = os.path.join(d, "spec.json")
     json.dump(s, open(path, "w"), indent=1)
@@ -65,6 +70,7 @@ def main():
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--summarize-only", action="store_true", help="recompute the summary from OUTDIR/error-runs.csv")
     a = ap.parse_args()
     OUTDIR = a.outdir
     os.makedirs(OUTDIR, exist_ok=True)
@@ -74,7 +80,17 @@ def main():
     if "reference (0.05)" not in names:
         names.insert(0, "reference (0.05)")
     rows = []
-    for seed in seeds:
+    if a.summarize_only:
+        for r in csv.DictReader(open(os.path.join(OUTDIR, "error-runs.csv"))):
+            row = {k: v for k, v in r.items() if v != ""}
+            row["seed"], row["exit"] = int(row["seed"]), int(row["exit"])
+            for k in ["wall_time", "time_step"] + [m for m, _, _ in METRICS]:
+                if k in row:
+                    row[k] = float(row[k])
+            rows.append(row)
+        seeds = sorted({r["seed"] for r in rows})
+        names = [n for n in VARIANTS if any(r["variant"] == n for r in rows)]
+    for seed in ([] if a.summarize_only else seeds):
         for name in names:
             run(a.recoat, spec, name, seed, a.threads, rows)
     with open(os.path.join(OUTDIR, "error-runs.csv"), "w", newline="") as f:
@@ -104,16 +120,7 @@ def main():
                                                  for k, _, _ in METRICS if noise[k] > 0)
         summary["variants"].append(v)
     json.dump(summary, open(os.path.join(OUTDIR, "error-summary.json"), "w"), indent=2)
-    print("\n| variant | run time [s] | err Phi mean | err Phi std | err z mean [um] | err z std [um] | worst err / noise |")
-    print("|---|---|---|---|---|---|---|")
-    for v in summary["variants"]:
-        if not v.get("completed"):
-            print(f"| {v['variant']} | failed | | | | | |")
-            continue
-        print(f"| {v['variant']} | {v['wall_time']:.1f} | {v['error_phi_mean']:.4f} | {v['error_phi_std']:.4f} | "
-              f"{v['error_z_mean']*1e6:.2f} | {v['error_z_std']*1e6:.2f} | {v['worst_error_over_noise']:.2f} |")
-    print(f"| noise floor (seed-to-seed std of the reference) | | {noise['phi_mean']:.4f} | {noise['phi_std']:.4f} | "
-          f"{noise['z_mean']*1e6:.2f} | {noise['z_std']*1e6:.2f} | 1 |")
+    print(summarize.error_table(summary))
     try:
         import matplotlib
         matplotlib.use("Agg")

@@ -56,10 +56,10 @@ fi
 
 echo "== error against run time"
 if [ "$mode" = full ]; then espec=examples/quick.json; else espec=tests/server/tiny.json; fi
-$py bench/error_study.py $recoat $espec "$out/error" --seeds 1,2,3 --threads 2 | tee "$out/error-table.md"
+$py bench/error_study.py $recoat $espec "$out/error" --seeds 1,2,3 --threads 2
 
 echo "== stability under stress"
-$py bench/stress.py $recoat tests/server/tiny.json "$out/stress" --threads 2 | tee "$out/stress-table.md"
+$py bench/stress.py $recoat tests/server/tiny.json "$out/stress" --threads 2
 rm -rf "$out/error/runs" "$out/stress/runs"  # spec and result folders of every run: large, not kept
 
 $py bench/summarize.py "$out" > "$out/summary.md"

@@ -11,7 +11,11 @@ import json
 import math
 import os
 import subprocess
+import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import summarize  # noqa: E402
 
 
 def merge(base, changes):
@@ -87,13 +91,7 @@ def main():
     for name, changes in cases.items():
         rows.append(run(a.recoat, merge(base, changes), a.outdir, name, a.threads))
     json.dump({"scene": base.get("name"), "cases": rows}, open(os.path.join(a.outdir, "stress.json"), "w"), indent=2)
-    print("\n| case | outcome | Phi_t | t/t0 | lost | peak overlap | message |")
-    print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        if r["exit"] == 0:
-            print(f"| {r['case']} | {r['outcome']} | {r['phi']:.3f} | {r['t_over_t0']:.2f} | {r['lost']} | {r['peak_overlap']:.2f} | {'; '.join(r['warnings'])[:80]} |")
-        else:
-            print(f"| {r['case']} | {r['outcome']} | | | | | {r['message'][:160]} |")
+    print(summarize.stress_table({"scene": base.get("name"), "cases": rows}))
     bad = [r for r in rows if r["outcome"] == "INSANE METRICS" or r.get("wrote_results")]
     if bad:
         raise SystemExit(f"stress: {len(bad)} case(s) returned garbage or left results after a failure")

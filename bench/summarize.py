@@ -8,74 +8,90 @@ import platform
 import subprocess
 import sys
 
-d = sys.argv[1]
 
-
-def load(name):
-    p = os.path.join(d, name)
-    return json.load(open(p)) if os.path.exists(p) else None
-
-
-cpu = subprocess.run(["sh", "-c", "lscpu | sed -n 's/^Model name: *//p'"], capture_output=True, text=True).stdout.strip()
-print(f"# bench/run.sh {os.path.basename(d)}: {datetime.date.today()}, {cpu}, {os.cpu_count()} cores, {platform.platform()}\n")
-s = load("throughput-settle.json")
-if s:
-    print("## Settling throughput (nothing skipped; ns per particle-step)\n")
-    print("| particles | gamma [J/m^2] | threads | steps | ns/particle-step | particle-steps/s |")
-    print("|---|---|---|---|---|---|")
-    for r in s:
-        print(f"| {r['particles']} | {r['surface_energy']:g} | {r['threads']} | {r['steps']} | {r['ns_per_particle_step']:.0f} | {r['particle_steps_per_second']:.3g} |")
-o = load("throughput-options.json")
-if o:
-    print("\n## Skipping: a settled adhesive bed (after 15,000 steps), 2 threads, best of 3 x 1,000 steps\n")
-    print("| re-sort | sleep | asleep | ns/particle-step |")
-    print("|---|---|---|---|")
-    for r in o:
-        print(f"| {r['sort']} | {r['sleep']} | {r['asleep']} of {r['particles']} | {r['ns_per_particle_step']:.0f} |")
-p = os.path.join(d, "throughput-spread.csv")
-if os.path.exists(p):
-    print("\n## Whole recoating process (settle, dose, spread, settle)\n")
-    print("| scene | threads | sleep | particles | steps | wall time [s] | ns/particle-step | Phi_t | t/t0 |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for r in csv.DictReader(open(p)):
-        print(f"| {os.path.basename(r['scene'])} | {r['threads']} | {r['sleep']} | {r['particles']} | {r['steps']} | {r['wall_time_s']} | {r['ns_per_particle_step']} | {r['phi_mean']} | {r['t_over_t0']} |")
-l = load("lammps.json")
-if l:
-    print(f"\n## recoat against LAMMPS: {l['scene']}, skin {l['skin']:g} m\n")
-    print("| code | threads / ranks | wall time [s] | ns/particle-step | bed height [um] | bed packing fraction |")
-    print("|---|---|---|---|---|---|")
-    for r in l["recoat"]:
-        print(f"| recoat | {r['threads']} | {r['wall_time']:.1f} | {r['ns_per_particle_step']:.0f} | {r['bed_height']*1e6:.2f} | {r['bed_packing_fraction']:.4f} |")
-    for r in l["lammps"]:
-        print(f"| LAMMPS | {r['ranks']} | {r['wall_time']:.1f} | {r['ns_per_particle_step']:.0f} | {r['bed_height']*1e6:.2f} | {r['bed_packing_fraction']:.4f} |")
-    print(f"\nLAMMPS wall time / recoat wall time: {l['speedup_1']:.2f} (1), {l['speedup_2']:.2f} (2). "
-          f"Bed height differs by {100*l['bed_height_rel_diff']:.2f} %, packing fraction by {l['packing_fraction_diff']:+.4f}.")
-e = load("error/error-summary.json")
-if e:
-    print(f"\n## Error against run time: {e['scene']}, seeds {e['seeds']}, {e['threads']} threads\n")
+def error_table(e):
+    out = []
+    out.append(f"\n## Error against run time: {e['scene']}, seeds {e['seeds']}, {e['threads']} threads\n")
     n = e["noise_floor"]
-    print("Errors are the mean over seeds of |variant - reference| for the same seed; worst err / noise")
-    print("divides each by the seed-to-seed std of the references. A chaotic run changed at all is a new")
-    print("realization, so an exact method scores about 1.4 there; a systematic bias shows in the last")
-    print("column, the seed-mean difference over the noise of a mean of that many seeds.\n")
-    print("| variant | runs | run time [s] | err Phi mean | err Phi std | err z mean [um] | err z std [um] | worst err / noise | worst bias / noise of mean |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    out.append("Errors are the mean over seeds of |variant - reference| for the same seed; worst err / noise")
+    out.append("divides each by the seed-to-seed std of the references. A chaotic run changed at all is a new")
+    out.append("realization, so an exact method scores about 1.4 there; a systematic bias shows in the last")
+    out.append("column, the seed-mean difference over the noise of a mean of that many seeds.\n")
+    out.append("| variant | runs | run time [s] | err Phi mean | err Phi std | err z mean [um] | err z std [um] | worst err / noise | worst bias / noise of mean |")
+    out.append("|---|---|---|---|---|---|---|---|---|")
     for v in e["variants"]:
         if not v.get("completed"):
-            print(f"| {v['variant']} | 0 | failed | | | | | | |")
+            out.append(f"| {v['variant']} | 0 | failed | | | | | | |")
             continue
-        print(f"| {v['variant']} | {v['completed']} | {v['wall_time']:.1f} | {v['error_phi_mean']:.4f} | {v['error_phi_std']:.4f} | "
+        out.append(f"| {v['variant']} | {v['completed']} | {v['wall_time']:.1f} | {v['error_phi_mean']:.4f} | {v['error_phi_std']:.4f} | "
               f"{v['error_z_mean']*1e6:.2f} | {v['error_z_std']*1e6:.2f} | {v['worst_error_over_noise']:.2f} | "
               f"{v.get('worst_bias_over_noise_of_mean', float('nan')):.2f} |")
-    print(f"| noise floor (seed-to-seed std) | | | {n['phi_mean']:.4f} | {n['phi_std']:.4f} | {n['z_mean']*1e6:.2f} | {n['z_std']*1e6:.2f} | 1 | 1 |")
-    print("\nPlot: error/error-pareto.png.")
-st = load("stress/stress.json")
-if st:
-    print(f"\n## Stability under stress ({st['scene']} scene)\n")
-    print("| case | outcome | Phi_t | t/t0 | lost | peak overlap | message / warnings |")
-    print("|---|---|---|---|---|---|---|")
+    out.append(f"| noise floor (seed-to-seed std) | | | {n['phi_mean']:.4f} | {n['phi_std']:.4f} | {n['z_mean']*1e6:.2f} | {n['z_std']*1e6:.2f} | 1 | 1 |")
+    out.append("\nPlot: error/error-pareto.png.")
+    return "\n".join(out)
+
+
+def stress_table(st):
+    out = []
+    out.append(f"\n## Stability under stress ({st['scene']} scene)\n")
+    out.append("| case | outcome | Phi_t | t/t0 | lost | peak overlap | message / warnings |")
+    out.append("|---|---|---|---|---|---|---|")
     for r in st["cases"]:
         if r["exit"] == 0:
-            print(f"| {r['case']} | {r['outcome']} | {r['phi']:.3f} | {r['t_over_t0']:.2f} | {r['lost']} | {r['peak_overlap']:.2f} | {'; '.join(r['warnings'])[:100]} |")
+            out.append(f"| {r['case']} | {r['outcome']} | {r['phi']:.3f} | {r['t_over_t0']:.2f} | {r['lost']} | {r['peak_overlap']:.2f} | {'; '.join(r['warnings'])[:100]} |")
         else:
-            print(f"| {r['case']} | {r['outcome']} | | | | | {r['message'][:200]} |")
+            out.append(f"| {r['case']} | {r['outcome']} | | | | | {r['message'][:200]} |")
+    return "\n".join(out)
+
+
+def main():
+    d = sys.argv[1]
+
+    def load(name):
+        p = os.path.join(d, name)
+        return json.load(open(p)) if os.path.exists(p) else None
+
+    cpu = subprocess.run(["sh", "-c", "lscpu | sed -n 's/^Model name: *//p'"], capture_output=True, text=True).stdout.strip()
+    print(f"# bench/run.sh {os.path.basename(d)}: {datetime.date.today()}, {cpu}, {os.cpu_count()} cores, {platform.platform()}\n")
+    s = load("throughput-settle.json")
+    if s:
+        print("## Settling throughput (nothing skipped; ns per particle-step)\n")
+        print("| particles | gamma [J/m^2] | threads | steps | ns/particle-step | particle-steps/s |")
+        print("|---|---|---|---|---|---|")
+        for r in s:
+            print(f"| {r['particles']} | {r['surface_energy']:g} | {r['threads']} | {r['steps']} | {r['ns_per_particle_step']:.0f} | {r['particle_steps_per_second']:.3g} |")
+    o = load("throughput-options.json")
+    if o:
+        print("\n## Skipping: a settled adhesive bed (after 15,000 steps), 2 threads, best of 3 x 1,000 steps\n")
+        print("| re-sort | sleep | asleep | ns/particle-step |")
+        print("|---|---|---|---|")
+        for r in o:
+            print(f"| {r['sort']} | {r['sleep']} | {r['asleep']} of {r['particles']} | {r['ns_per_particle_step']:.0f} |")
+    p = os.path.join(d, "throughput-spread.csv")
+    if os.path.exists(p):
+        print("\n## Whole recoating process (settle, dose, spread, settle)\n")
+        print("| scene | threads | sleep | particles | steps | wall time [s] | ns/particle-step | Phi_t | t/t0 |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for r in csv.DictReader(open(p)):
+            print(f"| {os.path.basename(r['scene'])} | {r['threads']} | {r['sleep']} | {r['particles']} | {r['steps']} | {r['wall_time_s']} | {r['ns_per_particle_step']} | {r['phi_mean']} | {r['t_over_t0']} |")
+    l = load("lammps.json")
+    if l:
+        print(f"\n## recoat against LAMMPS: {l['scene']}, skin {l['skin']:g} m\n")
+        print("| code | threads / ranks | wall time [s] | ns/particle-step | bed height [um] | bed packing fraction |")
+        print("|---|---|---|---|---|---|")
+        for r in l["recoat"]:
+            print(f"| recoat | {r['threads']} | {r['wall_time']:.1f} | {r['ns_per_particle_step']:.0f} | {r['bed_height']*1e6:.2f} | {r['bed_packing_fraction']:.4f} |")
+        for r in l["lammps"]:
+            print(f"| LAMMPS | {r['ranks']} | {r['wall_time']:.1f} | {r['ns_per_particle_step']:.0f} | {r['bed_height']*1e6:.2f} | {r['bed_packing_fraction']:.4f} |")
+        print(f"\nLAMMPS wall time / recoat wall time: {l['speedup_1']:.2f} (1), {l['speedup_2']:.2f} (2). "
+              f"Bed height differs by {100*l['bed_height_rel_diff']:.2f} %, packing fraction by {l['packing_fraction_diff']:+.4f}.")
+    e = load("error/error-summary.json")
+    if e:
+        print("\n" + error_table(e))
+    st = load("stress/stress.json")
+    if st:
+        print("\n" + stress_table(st))
+
+
+if __name__ == "__main__":
+    main()

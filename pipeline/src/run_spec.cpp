@@ -38,9 +38,19 @@ double recoating_time_bound(const RecoatingSpec& s) {
   return 3 * s.max_settle_time + dose / s.piston_speed + travel / s.blade_speed;
 }
 
-template <class Clock = std::chrono::steady_clock>
-double seconds_since(typename Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The files every kind ends with: the particles as CSV and the metrics document, both renamed
+// into place last (after the kind's HDF5 files).
+RunOutcome finish(const fs::path& out, std::string kind, std::string metrics_file, nlohmann::json metrics,
+                  const ParticleSnapshot& particles, double wall_time, std::vector<std::string> warnings,
+                  std::string summary) {
+  write_file_atomically(out, "particles.csv", csv_particles(particles));
+  write_file_atomically(out, metrics_file, metrics.dump(2) + "\n");
+  return {std::move(kind), std::move(metrics), std::move(metrics_file), std::move(warnings), std::move(summary),
+          wall_time};
 }
 
 RunOutcome run_custom_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
@@ -52,16 +62,9 @@ RunOutcome run_custom_kind(const nlohmann::json& doc, const std::string& text, c
   RunInfo info{seconds_since(t0), spec.options.threads};
   fs::create_directories(out);
   write_trajectory_files(out, r, text);
-  RunOutcome o;
-  o.kind = "custom";
-  o.wall_time = info.wall_time;
-  o.metrics = custom_json(r, info);
-  o.metrics_file = "diagnostics.json";
-  write_file_atomically(out, "particles.csv", csv_particles(r.frames.back().particles));
-  write_file_atomically(out, o.metrics_file, o.metrics.dump(2) + "\n");
-  o.summary = line("%zu frames, %llu steps of %.3g s, %zu removed", r.frames.size(),
-                   static_cast<unsigned long long>(r.steps), r.time_step, r.removed.size());
-  return o;
+  return finish(out, "custom", "diagnostics.json", custom_json(r, info), r.frames.back().particles, info.wall_time, {},
+                line("%zu frames, %llu steps of %.3g s, %zu removed", r.frames.size(),
+                     static_cast<unsigned long long>(r.steps), r.time_step, r.removed.size()));
 }
 
 RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
@@ -76,17 +79,9 @@ RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, 
   frame.frames.push_back({r.simulated_time, r.particles, {}, {}});
   fs::create_directories(out);
   write_trajectory_files(out, frame, text);
-  RunOutcome o;
-  o.kind = "packing";
-  o.wall_time = info.wall_time;
-  o.metrics = packing_json(r, info);
-  o.metrics_file = "metrics.json";
-  o.warnings = r.warnings;
-  write_file_atomically(out, "particles.csv", csv_particles(r.particles));
-  write_file_atomically(out, o.metrics_file, o.metrics.dump(2) + "\n");
-  o.summary = line("bulk packing fraction %.3f, bed height %.1f um, coordination %.2f", r.bulk_packing_fraction,
-                   1e6 * r.bed_height, r.coordination_number);
-  return o;
+  return finish(out, "packing", "metrics.json", packing_json(r, info), r.particles, info.wall_time, r.warnings,
+                line("bulk packing fraction %.3f, bed height %.1f um, coordination %.2f", r.bulk_packing_fraction,
+                     1e6 * r.bed_height, r.coordination_number));
 }
 
 RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
@@ -100,22 +95,15 @@ RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text
   });
   RunInfo info{seconds_since(t0), r.threads};
   fs::create_directories(out);
-  RunOutcome o;
-  o.kind = "recoating";
-  o.wall_time = info.wall_time;
-  o.metrics = metrics_json(r, info);
-  o.metrics_file = "metrics.json";
-  o.warnings = r.warnings;
-  write_file_atomically(out, "particles.csv", csv_particles(r.final_particles));
   write_result_files(out, r, text);
-  write_file_atomically(out, o.metrics_file, o.metrics.dump(2) + "\n");
   const LayerMetrics& m = r.metrics;
-  o.summary = line("packing fraction %.3f +- %.3f, layer height %.1f um (t/t0 = %.2f) +- %.1f um, blank bins %.1f %%",
-                   m.packing_fraction.mean(), m.packing_fraction.stddev(), 1e6 * m.layer_height,
-                   m.layer_height / m.nominal_thickness, 1e6 * m.layer_height_std, 100 * m.empty_bin_fraction) +
-              line("particles: %zu total, %zu in the layer, %zu overflow, %zu lost; %.1f s wall time",
-                   r.particles_total, r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time);
-  return o;
+  return finish(
+      out, "recoating", "metrics.json", metrics_json(r, info), r.final_particles, info.wall_time, r.warnings,
+      line("packing fraction %.3f +- %.3f, layer height %.1f um (t/t0 = %.2f) +- %.1f um, blank bins %.1f %%",
+           m.packing_fraction.mean(), m.packing_fraction.stddev(), 1e6 * m.layer_height,
+           m.layer_height / m.nominal_thickness, 1e6 * m.layer_height_std, 100 * m.empty_bin_fraction) +
+          line("particles: %zu total, %zu in the layer, %zu overflow, %zu lost; %.1f s wall time", r.particles_total,
+               r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@ CASE: quick | errors | idempotency | cancel | restart | concurrency | api
 import concurrent.futures
 import copy
 import csv
+import functools
 import glob
 import hashlib
 import json
@@ -26,8 +27,13 @@ SCHEMAS = os.path.join(ROOT, "schemas")
 TINY = json.load(open(os.path.join(ROOT, "tests", "server", "tiny.json")))
 
 
+@functools.lru_cache(maxsize=None)
+def schema_store():
+    return {s.get("$id"): s for s in (json.load(open(f)) for f in glob.glob(os.path.join(SCHEMAS, "*.json")))}
+
+
 def validate(doc, name):
-    store = {json.load(open(f)).get("$id"): json.load(open(f)) for f in glob.glob(os.path.join(SCHEMAS, "*.json"))}
+    store = schema_store()
     resolver = jsonschema.RefResolver.from_schema(store[f"https://recoat.local/schemas/{name}"], store=store)
     jsonschema.validate(doc, store[f"https://recoat.local/schemas/{name}"], resolver=resolver)
 
