@@ -15,6 +15,7 @@
 // height) and its packing fraction (particle volume over side^2 x height), for comparisons.
 // --warmup runs that many steps untimed first (e.g. to time the settled bed only); --repeat times
 // R blocks of --steps and reports the fastest and the median block (this machine is noisy).
+// phase_seconds splits the timed blocks' wall time by part of the step (Simulation::phase_times).
 #include <omp.h>
 
 #include <algorithm>
@@ -139,6 +140,7 @@ int main(int argc, char** argv) {
         }
         recoat::Simulation sim(scene, o);
         sim.run(warmup);
+        const recoat::PhaseTimes ph0 = sim.phase_times();
         std::vector<double> walls;
         for (int r = 0; r < repeat; ++r) {
           const auto t0 = std::chrono::steady_clock::now();
@@ -147,6 +149,7 @@ int main(int argc, char** argv) {
         }
         std::sort(walls.begin(), walls.end());
         const double wall = walls.front(), median = walls[walls.size() / 2];
+        const recoat::PhaseTimes ph1 = sim.phase_times();
         const auto d = sim.diagnostics();
         const recoat::ParticleSnapshot snap = sim.snapshot();
         const Bed bed = bed_of(snap, scene.domain.hi.x() - scene.domain.lo.x());
@@ -163,14 +166,16 @@ int main(int argc, char** argv) {
                     "\"particle_steps_per_second\": %.4g, \"ns_per_particle_step\": %.2f, "
                     "\"ns_per_particle_step_median\": %.2f, \"neighbor_rebuilds\": %llu, \"coordination_number\": %.3f, \"pairs_per_particle\": %.2f, "
                     "\"peak_relative_overlap\": %.4f, \"sleep\": %s, \"sort\": %s, \"tension_cutoff\": %s, \"slip\": \"%s\", "
-                    "\"asleep\": %llu, \"bed_height\": %.6g, \"bed_packing_fraction\": %.5f}",
+                    "\"asleep\": %llu, \"bed_height\": %.6g, \"bed_packing_fraction\": %.5f, "
+                    "\"phase_seconds\": {\"integrate\": %.3f, \"neighbor_build\": %.3f, \"forces\": %.3f, \"checks\": %.3f}}",
                     first ? "" : ",\n", sim.particle_count(), gamma, t, static_cast<unsigned long long>(warmup),
                     static_cast<unsigned long long>(steps), repeat, sim.time_step(), wall, ps / wall, 1e9 * wall / ps,
                     1e9 * median / ps, static_cast<unsigned long long>(d.neighbor_rebuilds), d.coordination_number,
                     double(sim.neighbor_pairs().size()) / double(sim.particle_count()),
                     d.peak_relative_overlap, sleep ? "true" : "false", sort ? "true" : "false", tg.cutoff ? "true" : "false",
                     tg.slip == recoat::SlipHistory::always_increment ? "cs" : "4c", static_cast<unsigned long long>(d.asleep),
-                    bed.height, bed.packing_fraction);
+                    bed.height, bed.packing_fraction, ph1.integrate - ph0.integrate,
+                    ph1.neighbor_build - ph0.neighbor_build, ph1.forces - ph0.forces, ph1.checks - ph0.checks);
         std::fflush(stdout);
         first = false;
       }

@@ -109,16 +109,16 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
 
 // Particle-wall forces for entries [k0, k1) of one wall's list; each particle appears once,
 // so forces go straight into p.f / p.t.
-template <bool T, RollingLaw R, bool A>
-void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const Wall& wall, double dt,
-                 std::size_t k0, std::size_t k1, Vec3& wall_force_out, ForceTally& out) {
+template <bool T, RollingLaw R, bool A, class Shape>
+void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const Wall& wall, const Shape& shape,
+                 double dt, std::size_t k0, std::size_t k1, Vec3& wall_force_out, ForceTally& out) {
   ForceTally tally;
   Vec3 wall_force = Vec3::Zero();
   ContactHistory& h = list.history;
   for (std::size_t k = k0; k < k1; ++k) {
     const Index i = list.particle[k];
     if (p.asleep[i]) continue;  // near a static wall only (a moving one wakes it)
-    const WallPoint wp = closest_point(wall.shape, p.x[i]);
+    const WallPoint wp = closest_point(shape, p.x[i]);
     const double ri = p.radius[i];
     const double g = wp.dist - ri;
     double reach = 0.0;
@@ -166,14 +166,20 @@ inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid 
 
 }  // namespace
 
-void ForceField::prepare(const PairList& pairs, std::size_t n, const std::vector<std::uint8_t>* asleep) {
+void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,
+                         const std::vector<std::uint8_t>* asleep) {
   const int nt = std::max(1, threads);
   first.assign(nt + 1, n);
   spill_end.assign(nt, n);
   // Cost of particle i ~ kOwn + its pairs + kContact more for each pair in contact (known from
-  // the carried-over history; without history every pair counts alike).
-  constexpr double kOwn = 2.0, kContact = 4.0, kSkipped = 0.1;
+  // the carried-over history; without history every pair counts alike) + kWall per wall entry.
+  // Rough weights: on this 2-vCPU VM per-thread kernel times vary too much from run to run to
+  // fit them better (bench/README.md).
+  constexpr double kOwn = 2.0, kContact = 4.0, kSkipped = 0.1, kWall = 3.0;
   std::vector<double> cost(n + 1, 0.0);
+  for (const auto& list : wall_lists)
+    for (std::size_t k = 0; k < list.size(); ++k)
+      if (!(asleep && (*asleep)[list.particle[k]])) cost[list.particle[k] + 1] += kWall;
   const auto& touching = pairs.history.touching;
   const bool known = pairs.history.tangential || pairs.history.rolling;
   const std::uint8_t* zz = asleep ? asleep->data() : nullptr;
@@ -183,7 +189,7 @@ void ForceField::prepare(const PairList& pairs, std::size_t n, const std::vector
       if (zz && zz[i] && zz[pairs.j[k]]) c += kSkipped;
       else c += 1.0 + (known ? kContact * touching[k] : 0.0);
     }
-    cost[i + 1] = cost[i] + c;
+    cost[i + 1] += cost[i] + c;  // cost[i + 1] holds i's wall entries
   }
   first[0] = 0;
   for (int t = 1; t < nt; ++t) {
@@ -206,7 +212,7 @@ void ForceField::prepare(const PairList& pairs, std::size_t n, const std::vector
 ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,
                                std::vector<WallState>& walls, double dt) {
   const std::size_t n = p.size();
-  if (first.size() != static_cast<std::size_t>(threads) + 1 || first.back() != n) prepare(pairs, n);
+  if (first.size() != static_cast<std::size_t>(threads) + 1 || first.back() != n) prepare(pairs, wall_lists, n);
   tallies_.assign(threads, ForceTally{});
   wall_force_.resize(threads);
   for (auto& wf : wall_force_) wf.assign(walls.size(), Vec3::Zero());
@@ -221,8 +227,6 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
     ForceTally& tally = tallies[tid];
     if (nt == threads) {
       const std::size_t i0 = first[tid], i1 = first[tid + 1];
-      std::fill(p.f.begin() + i0, p.f.begin() + i1, Vec3::Zero());
-      std::fill(p.t.begin() + i0, p.t.begin() + i1, Vec3::Zero());
       auto& fs = f_spill[tid];
       auto& ts = t_spill[tid];
       std::fill(fs.begin(), fs.end(), Vec3::Zero());
@@ -248,14 +252,30 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
                              tally);
       });
     }
+    // Wall lists are in storage order: each thread takes the entries of the particles it owns,
+    // so no two threads write one particle and no barrier is needed between walls.
+    const bool owned = nt == threads;
+    if (!owned) {
 #pragma omp barrier
+    }
     for (std::size_t w = 0; w < walls.size(); ++w) {
-      const std::size_t m = wall_lists[w].size();
-      const std::size_t k0 = chunk_begin(m, tid, nt), k1 = chunk_begin(m, tid + 1, nt);
-      dispatch(wall_laws[w], [&]<bool T, RollingLaw R, bool A>() {
-        wall_kernel<T, R, A>(wall_laws[w], p, wall_lists[w], walls[w].wall, dt, k0, k1, wall_force[tid][w], tally);
-      });
+      const auto& list = wall_lists[w].particle;
+      std::size_t k0 = chunk_begin(list.size(), tid, nt), k1 = chunk_begin(list.size(), tid + 1, nt);
+      if (owned) {
+        k0 = std::lower_bound(list.begin(), list.end(), first[tid]) - list.begin();
+        k1 = std::lower_bound(list.begin() + k0, list.end(), first[tid + 1]) - list.begin();
+      }
+      std::visit(
+          [&](const auto& shape) {
+            dispatch(wall_laws[w], [&]<bool T, RollingLaw R, bool A>() {
+              wall_kernel<T, R, A>(wall_laws[w], p, wall_lists[w], walls[w].wall, shape, dt, k0, k1,
+                                   wall_force[tid][w], tally);
+            });
+          },
+          walls[w].wall.shape);
+      if (!owned) {
 #pragma omp barrier
+      }
     }
   }
   ForceTally total;

@@ -48,18 +48,21 @@ struct ForceField {
   int threads = 1;
 
   // Work split, set by prepare() after every neighbour-list build. Thread t owns particles
-  // [first[t], first[t+1]), balanced by pair count. Storage is cell-sorted, so the partners
+  // [first[t], first[t+1]), balanced by estimated cost (pairs, contacts, wall entries), and
+  // computes their wall contacts too. Storage is cell-sorted, so the partners
   // j > i of its pairs lie in its own range or in a short band just past it: forces on those go
   // to the thread's spill buffer for [first[t+1], spill_end[t]), added in thread order after
   // the pair loop. Every sum is thus in a fixed order: bitwise reproducible per thread count.
   std::vector<std::size_t> first, spill_end;
   std::vector<std::vector<Vec3>> f_spill, t_spill;
   // asleep (may be null): sleepers and their pairs with sleepers cost next to nothing.
-  void prepare(const PairList& pairs, std::size_t n, const std::vector<std::uint8_t>* asleep = nullptr);
+  void prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,
+               const std::vector<std::uint8_t>* asleep = nullptr);
   std::vector<ForceTally> tallies_;             // per-thread scratch, reused every step
   std::vector<std::vector<Vec3>> wall_force_;
 
-  // Interaction forces and moments into p.f / p.t; advances contact history.
+  // Interaction forces and moments added into p.f / p.t, which must be zero on entry (the
+  // integrator clears them as it uses them); advances contact history.
   ForceTally compute(ParticleStore& p, PairList& pairs, std::vector<WallList>& wall_lists,
                      std::vector<WallState>& walls, double dt);
   // Elastic and adhesive potential energy, contact counts and overlaps; changes nothing.

@@ -28,10 +28,12 @@ struct ParticleStore {
   std::size_t size() const { return x.size(); }
 
   // Reorders (and drops) slots: slot k of the result is old slot order[k].
-  void permute(const std::vector<Index>& order) {
+  void permute(const std::vector<Index>& order, int threads = 1) {
+    const std::size_t m = order.size();
     auto apply = [&](auto& a) {
-      std::remove_reference_t<decltype(a)> b(order.size());
-      for (std::size_t k = 0; k < order.size(); ++k) b[k] = a[order[k]];
+      std::remove_reference_t<decltype(a)> b(m);
+#pragma omp parallel for num_threads(threads) schedule(static)
+      for (std::size_t k = 0; k < m; ++k) b[k] = a[order[k]];
       a.swap(b);
     };
     apply(x); apply(v); apply(w); apply(f); apply(t); apply(x_build);

@@ -102,9 +102,12 @@ void Simulation::Impl::rebuild() {
   bool identity = order.size() == n_old;
   for (std::size_t k = 0; identity && k < order.size(); ++k) identity = order[k] == k;
 
-  detail::PairList old_pairs = std::move(pairs);
+  // The last list becomes the spare (its history is carried over below); the spare's buffers
+  // take the new one, so a rebuild allocates nothing once sizes have settled.
+  std::swap(pairs, spare_pairs);
+  const detail::PairList& old_pairs = spare_pairs;
   std::vector<detail::WallList> old_walls = std::move(wall_lists);
-  if (!identity) p.permute(order);
+  if (!identity) p.permute(order, threads);
   const std::size_t n = p.size();
 
   if (opt.neighbor_search == NeighborSearch::cell_grid) {
@@ -124,8 +127,8 @@ void Simulation::Impl::rebuild() {
       pairs.sqrt_m_eff[k] = std::sqrt(p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]));
       pairs.r_eff[k] = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
     }
-  pairs.history.reset_layout(pairs.size(), field.pair_law.needs_tangential_history(),
-                             field.pair_law.needs_rolling_history());
+  pairs.history.resize_layout(pairs.size(), field.pair_law.needs_tangential_history(),
+                              field.pair_law.needs_rolling_history());
   detail::transfer_history(old_pairs, order, threads, pairs);
 
   wall_lists.assign(walls.size(), {});
@@ -143,7 +146,7 @@ void Simulation::Impl::rebuild() {
     if (w < old_walls.size()) detail::transfer_history(old_walls[w], order, n_old, list);
     walls[w].travel_since_build = 0.0;
   }
-  field.prepare(pairs, n, opt.sleep.enabled ? &p.asleep : nullptr);
+  field.prepare(pairs, wall_lists, n, opt.sleep.enabled ? &p.asleep : nullptr);
   asleep_at_prepare = asleep_count;
   p.x_build = p.x;
   need_rebuild = false;
@@ -201,20 +204,39 @@ void Simulation::Impl::fail(Diagnosis d) {
 
 void Simulation::Impl::advance() {
   const double h = 0.5 * dt;
+  // The closing half kick of the last step, if deferred, is merged into this step's opening
+  // one: one pass over the particles instead of two (same velocity Verlet, other rounding).
+  const double kick = kick_pending ? dt : h;
+  kick_pending = false;
   const Vec3 g = scene.gravity;
   const std::size_t n = p.size();
   double disp2 = 0.0;
   bool bad = false, outside = false;
+  const double t_start = omp_get_wtime();
+  {
+    Vec3* __restrict x = p.x.data();
+    Vec3* __restrict v = p.v.data();
+    Vec3* __restrict w = p.w.data();
+    Vec3* __restrict f = p.f.data();
+    Vec3* __restrict t = p.t.data();
+    const Vec3* __restrict xb = p.x_build.data();
+    const double* __restrict inv_m = p.inv_mass.data();
+    const double* __restrict inv_i = p.inv_inertia.data();
+    const std::uint8_t* __restrict fixed = p.fixed.data();
+    const std::uint8_t* __restrict asleep = p.asleep.data();
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(max : disp2) reduction(|| : bad, outside)
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!p.fixed[i] && !p.asleep[i]) {
-      p.v[i] += h * (p.f[i] * p.inv_mass[i] + g);
-      p.w[i] += (h * p.inv_inertia[i]) * p.t[i];
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!fixed[i] && !asleep[i]) {
+        v[i] += kick * (f[i] * inv_m[i] + g);
+        w[i] += (kick * inv_i[i]) * t[i];
+      }
+      f[i].setZero();  // used up; the force evaluation accumulates into zeroed arrays
+      t[i].setZero();
+      x[i] += dt * v[i];
+      disp2 = std::max(disp2, (x[i] - xb[i]).squaredNorm());
+      bad = bad || !std::isfinite(x[i].sum() + w[i].sum());
+      outside = outside || box.outside(x[i]);
     }
-    p.x[i] += dt * p.v[i];
-    disp2 = std::max(disp2, (p.x[i] - p.x_build[i]).squaredNorm());
-    bad = bad || !std::isfinite(p.x[i].sum());
-    outside = outside || box.outside(p.x[i]);
   }
   double wall_travel = 0.0;
   for (auto& w : walls) {
@@ -228,15 +250,48 @@ void Simulation::Impl::advance() {
     Diagnosis d;
     d.check = "non_finite";
     for (std::size_t i = 0; i < n && d.particle_ids.size() < 10; ++i)
-      if (!std::isfinite(p.x[i].sum())) d.particle_ids.push_back(p.id[i]);
-    d.message = "non-finite position of " + std::to_string(d.particle_ids.size()) + "+ particle(s)";
+      if (!std::isfinite(p.x[i].sum() + p.w[i].sum())) d.particle_ids.push_back(p.id[i]);
+    d.message = "non-finite position or velocity of " + std::to_string(d.particle_ids.size()) + "+ particle(s)";
     fail(std::move(d));
   }
   const double disp = std::sqrt(disp2);
+  const double t_drift = omp_get_wtime();
   if (need_rebuild || outside || 2.0 * disp > skin || disp + wall_travel > skin) rebuild();
+  const double t_build = omp_get_wtime();
   evaluate_forces();
+  const double t_forces = omp_get_wtime();
+  const bool check_sleep = opt.sleep.enabled && steps % opt.sleep.check_interval == 0;
+  const bool check_energy = steps % opt.energy_check_interval == 0;
+  const bool record = opt.diagnostics_interval && steps % opt.diagnostics_interval == 0;
+  // Velocities are looked at only by the checks below and between run() calls.
+  if (check_sleep || check_energy || record) close_kick();
+  else kick_pending = true;
+  const double t_kick = omp_get_wtime();
+  phase.integrate += (t_drift - t_start) + (t_kick - t_forces);
+  phase.neighbor_build += t_build - t_drift;
+  phase.forces += t_forces - t_build;
+  const double power = driven_power();
+  wall_work += 0.5 * (wall_power + power) * dt;
+  wall_power = power;
+  if (check_sleep) update_sleep();
+  if (check_energy) check_kinetic_energy();
+  if (record) log.push_back(diagnostics_now());
+  phase.checks += omp_get_wtime() - t_kick;
+}
+
+void Simulation::Impl::synchronize() {
+  if (!kick_pending) return;
+  kick_pending = false;
+  close_kick();
+}
+
+void Simulation::Impl::close_kick() {
+  const double h = 0.5 * dt;
+  const Vec3 g = scene.gravity;
+  const std::size_t n = p.size();
+  bool bad = false;
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(|| : bad)
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (p.fixed[i] || p.asleep[i]) continue;
     p.v[i] += h * (p.f[i] * p.inv_mass[i] + g);
     p.w[i] += (h * p.inv_inertia[i]) * p.t[i];
@@ -245,17 +300,11 @@ void Simulation::Impl::advance() {
   if (bad) {
     Diagnosis d;
     d.check = "non_finite";
-    for (std::size_t i = 0; i < p.size() && d.particle_ids.size() < 10; ++i)
+    for (std::size_t i = 0; i < n && d.particle_ids.size() < 10; ++i)
       if (!std::isfinite(p.v[i].sum() + p.w[i].sum())) d.particle_ids.push_back(p.id[i]);
     d.message = "non-finite velocity or force on " + std::to_string(d.particle_ids.size()) + "+ particle(s)";
     fail(std::move(d));
   }
-  const double power = driven_power();
-  wall_work += 0.5 * (wall_power + power) * dt;
-  wall_power = power;
-  if (opt.sleep.enabled && steps % opt.sleep.check_interval == 0) update_sleep();
-  if (steps % opt.energy_check_interval == 0) check_kinetic_energy();
-  if (opt.diagnostics_interval && steps % opt.diagnostics_interval == 0) log.push_back(diagnostics_now());
 }
 
 void Simulation::Impl::update_sleep() {
@@ -320,7 +369,7 @@ void Simulation::Impl::update_sleep() {
   // Re-balance the threads' work when the sleeping set has changed by more than 5 %.
   if (threads > 1 && (asleep_count > asleep_at_prepare ? asleep_count - asleep_at_prepare
                                                        : asleep_at_prepare - asleep_count) > n / 20) {
-    field.prepare(pairs, n, &p.asleep);
+    field.prepare(pairs, wall_lists, n, &p.asleep);
     asleep_at_prepare = asleep_count;
   }
 }
@@ -401,9 +450,12 @@ void Simulation::run(std::uint64_t steps, const ProgressCallback& callback, std:
   if (callback_interval == 0) callback_interval = 1;
   for (std::uint64_t s = 1; s <= steps; ++s) {
     impl_->advance();
-    if (callback && (s % callback_interval == 0 || s == steps))
+    if (callback && (s % callback_interval == 0 || s == steps)) {
+      impl_->synchronize();
       if (!callback(Progress{s, steps, impl_->time})) throw Cancelled();
+    }
   }
+  impl_->synchronize();  // between run() calls velocities are at whole steps
 }
 
 double Simulation::time() const { return impl_->time; }
@@ -413,6 +465,7 @@ std::uint64_t Simulation::steps_done() const { return impl_->steps; }
 std::size_t Simulation::particle_count() const { return impl_->p.size(); }
 int Simulation::threads() const { return impl_->threads; }
 Diagnostics Simulation::diagnostics() const { return impl_->diagnostics_now(); }
+PhaseTimes Simulation::phase_times() const { return impl_->phase; }
 const std::vector<Diagnostics>& Simulation::diagnostics_log() const { return impl_->log; }
 const std::vector<RemovedParticle>& Simulation::removed() const { return impl_->removed; }
 std::size_t Simulation::wall_count() const { return impl_->walls.size(); }

@@ -13,7 +13,7 @@ struct Simulation::Impl {
   detail::PeriodicBox box;
   detail::ParticleStore p;
   detail::ForceField field;
-  detail::PairList pairs;
+  detail::PairList pairs, spare_pairs;
   std::vector<detail::WallState> walls;
   std::vector<detail::WallList> wall_lists;
   detail::CellGrid grid;
@@ -39,6 +39,7 @@ struct Simulation::Impl {
   std::vector<std::uint8_t> moving;
   std::size_t asleep_count = 0, asleep_at_prepare = 0;
   double wake_distance = 0.0;
+  PhaseTimes phase;
 
   Impl(Scene s, SimulationOptions o);
   void update_sleep();
@@ -46,6 +47,11 @@ struct Simulation::Impl {
   void rebuild();
   void evaluate_forces();
   void advance();
+  // The closing half kick of a step is deferred into the next step's opening kick unless a
+  // check needs whole-step velocities; kick_pending says it is owed. Outside run() it never is.
+  bool kick_pending = false;
+  void close_kick();
+  void synchronize();  // pays an owed half kick
   double driven_power() const;
   double gravity_potential() const;
   double gravity_potential_min() const;

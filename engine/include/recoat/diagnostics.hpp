@@ -30,4 +30,13 @@ struct Diagnostics {
   std::uint64_t neighbor_rebuilds = 0;
 };
 
+// Wall-clock seconds spent in each part of the time step since construction: where the time
+// goes, for benchmarks (Simulation::phase_times()).
+struct PhaseTimes {
+  double integrate = 0.0;       // the two half kicks and the drift
+  double neighbor_build = 0.0;  // re-sort, pair and wall lists, history transfer
+  double forces = 0.0;          // pair and wall kernels
+  double checks = 0.0;          // stability guards, sleep checks, diagnostics log
+};
+
 }  // namespace recoat

@@ -69,6 +69,7 @@ class Simulation {
   int threads() const;  // OpenMP threads actually used
 
   Diagnostics diagnostics() const;  // computed on demand; advances no history
+  PhaseTimes phase_times() const;
   // Diagnostics recorded every options().diagnostics_interval steps (and at step 0).
   const std::vector<Diagnostics>& diagnostics_log() const;
   ParticleSnapshot snapshot() const;

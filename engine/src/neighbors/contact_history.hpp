@@ -23,6 +23,17 @@ struct ContactHistory {
     xi_r.assign(rolling ? n : 0, Vec3::Zero());
     stick_r.assign(rolling ? n : 0, 1);
   }
+  // Sizes the arrays for n entries and leaves their values to the caller (every entry must be
+  // written, e.g. by clear(k) or copy_from): no fill pass over a reused buffer.
+  void resize_layout(std::size_t n, bool with_tangential, bool with_rolling) {
+    tangential = with_tangential;
+    rolling = with_rolling;
+    touching.resize(n);
+    xi_t.resize(tangential ? n : 0);
+    stick_t.resize(tangential ? n : 0);
+    xi_r.resize(rolling ? n : 0);
+    stick_r.resize(rolling ? n : 0);
+  }
   // The first step a pair is out of contact, its history is deleted (model.md section 4.6).
   void clear(std::size_t k) {
     touching[k] = 0;

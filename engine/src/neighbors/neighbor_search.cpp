@@ -20,7 +20,18 @@ void CellGrid::setup(const PeriodicBox& box, double min_cell, std::size_t max_ce
     cell *= 1.26;  // coarser grid for huge, sparse domains: more candidates, bounded memory
   }
   for (int a = 0; a < 3; ++a) inv_cell_[a] = n_[a] / box.length[a];
+  // The non-periodic axis with the most cells varies slowest: storage sorted along the cells
+  // is then cut by the threads' ranges across a small cross-section, which keeps the band of
+  // partners past a range (the spill, forces.hpp) short. (Along a periodic slowest axis the
+  // first cells' partners across the boundary would be the last cells.) Ties keep z slowest.
+  slow_ = 2;
+  for (int a : {1, 0})
+    if (!box.periodic[a] && (box.periodic[slow_] || n_[a] > n_[slow_])) slow_ = a;
+  fast_ = slow_ == 0 ? 1 : 0;
+  mid_ = 3 - slow_ - fast_;
 }
+
+int CellGrid::linear(const int* c) const { return c[fast_] + n_[fast_] * (c[mid_] + n_[mid_] * c[slow_]); }
 
 int CellGrid::cell_of(const Vec3& x) const {
   int c[3];
@@ -28,7 +39,7 @@ int CellGrid::cell_of(const Vec3& x) const {
     c[a] = static_cast<int>(std::floor((x[a] - box_.lo[a]) * inv_cell_[a]));
     c[a] = std::clamp(c[a], 0, n_[a] - 1);
   }
-  return c[0] + n_[0] * (c[1] + n_[1] * c[2]);
+  return linear(c);
 }
 
 void CellGrid::bin(const std::vector<Vec3>& x, const std::vector<Index>& subset) {
@@ -45,94 +56,138 @@ void CellGrid::bin(const std::vector<Vec3>& x, const std::vector<Index>& subset)
   for (Index i : subset) order_[fill[cell_[i]]++] = i;  // stable: keeps storage order in a cell
 }
 
+int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const {
+  struct Entry {
+    int cell;
+    std::uint8_t code;
+  } e[27];
+  int m = 0;
+  int c[3];
+  c[fast_] = ci % n_[fast_];
+  c[mid_] = (ci / n_[fast_]) % n_[mid_];
+  c[slow_] = ci / (n_[fast_] * n_[mid_]);
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int d[3] = {dx, dy, dz};
+        int q[3], code = 0;
+        bool ok = true;
+        for (int a = 0, mul = 1; a < 3 && ok; ++a, mul *= 3) {
+          q[a] = c[a] + d[a];
+          int s = 0;  // a cell past the upper face is the lower cell shifted by +L
+          if (q[a] < 0 || q[a] >= n_[a]) {
+            if (box.periodic[a]) {
+              s = q[a] < 0 ? -1 : 1;
+              q[a] = (q[a] + n_[a]) % n_[a];
+            } else {
+              ok = false;
+            }
+          }
+          code += (s + 1) * mul;
+        }
+        const int cell = linear(q);
+        if (ok && (!forward_only || cell >= ci))
+          e[m++] = {cell, per_cell_image ? static_cast<std::uint8_t>(code) : kImagePerPair};
+      }
+  std::sort(e, e + m, [](const Entry& a, const Entry& b) { return a.cell < b.cell; });
+  // With < 3 cells along a periodic axis one cell stands for several images: list it once,
+  // and each pair finds its own image.
+  if (!per_cell_image)
+    m = static_cast<int>(std::unique(e, e + m, [](const Entry& a, const Entry& b) { return a.cell == b.cell; }) - e);
+  // Runs of consecutive cells with one image code are one contiguous range of order_.
+  int r = 0;
+  for (int k = 0; k < m; ++k) {
+    if (r > 0 && runs[r - 1].last + 1 == e[k].cell && runs[r - 1].code == e[k].code) {
+      runs[r - 1].last = e[k].cell;
+    } else {
+      runs[r++] = {e[k].cell, e[k].cell, e[k].code};
+    }
+  }
+  return r;
+}
+
 void CellGrid::build_pairs(const ParticleStore& p, const PeriodicBox& box, double extra, int threads,
                            PairList& out) const {
   const std::size_t n = p.size();
   bool sorted = order_.size() == n;
   for (std::size_t k = 0; sorted && k < n; ++k) sorted = order_[k] == k;
-  std::vector<std::vector<Index>> js(threads);
-  std::vector<std::vector<std::uint8_t>> imgs(threads);
-  std::vector<Index> count(n + 1, 0);
+  bool per_cell_image = true;  // with >= 3 cells along every periodic axis
+  for (int a = 0; a < 3; ++a) per_cell_image = per_cell_image && (!box.periodic[a] || n_[a] >= 3);
+  // Chunks of consecutive i, taken dynamically (dense and sparse regions cost differently),
+  // each with its own output; concatenated in chunk order, so the list does not depend on
+  // which thread took which chunk.
+  constexpr std::size_t kChunk = 256;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  if (js_.size() < chunks) js_.resize(chunks), imgs_.resize(chunks);
+  out.start.assign(n + 1, 0);
+  const Vec3* x = p.x.data();
+  const double* radius = p.radius.data();
 
-#pragma omp parallel num_threads(threads)
-  {
-    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
-    const std::size_t i0 = n * tid / nt, i1 = n * (tid + 1) / nt;
-    auto& jl = js[tid];
-    auto& il = imgs[tid];
-    int neigh[27];
-    std::uint8_t neigh_image[27];  // image code of the cell as reached from i's cell
-    // With >= 3 cells along every periodic axis, the stencil cell fixes the nearest image;
-    // otherwise one cell stands for several images and each pair finds its own.
-    bool per_cell_image = true;
-    for (int a = 0; a < 3; ++a) per_cell_image = per_cell_image && (!box.periodic[a] || n_[a] >= 3);
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (std::size_t chunk = 0; chunk < chunks; ++chunk) {
+    const std::size_t i0 = chunk * kChunk, i1 = std::min(n, i0 + kChunk);
+    // Local vectors (buffers borrowed from the chunk's slot): adjacent slots' headers share
+    // cache lines, and pushing through them from two threads would ping-pong those lines.
+    std::vector<Index> jl;
+    std::vector<std::uint8_t> il;
+    jl.swap(js_[chunk]);
+    il.swap(imgs_[chunk]);
+    jl.clear();
+    il.clear();
+    CellRun runs[27];
+    int n_runs = 0, run_cell = -1;
     for (std::size_t i = i0; i < i1; ++i) {
       const int ci = cell_[i];
       if (ci < 0) continue;
-      const int c[3] = {ci % n_[0], (ci / n_[0]) % n_[1], ci / (n_[0] * n_[1])};
-      int m = 0;
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int d[3] = {dx, dy, dz};
-            int q[3], code = 0;
-            bool ok = true;
-            for (int a = 0, mul = 1; a < 3 && ok; ++a, mul *= 3) {
-              q[a] = c[a] + d[a];
-              int s = 0;  // a cell past the upper face is the lower cell shifted by +L
-              if (q[a] < 0 || q[a] >= n_[a]) {
-                if (box.periodic[a]) {
-                  s = q[a] < 0 ? -1 : 1;
-                  q[a] = (q[a] + n_[a]) % n_[a];
-                } else {
-                  ok = false;
-                }
-              }
-              code += (s + 1) * mul;
-            }
-            if (ok) {
-              neigh_image[m] = static_cast<std::uint8_t>(code);
-              neigh[m++] = q[0] + n_[0] * (q[1] + n_[1] * q[2]);
+      // Sorted storage: only cells of higher index and the rest of i's own cell, so each pair
+      // is met once. The stencil depends on the cell only, and i runs cell by cell.
+      if (ci != run_cell) n_runs = stencil(ci, sorted, per_cell_image, box, runs), run_cell = ci;
+      const Vec3 xi = x[i];
+      const double ri_extra = radius[i] + extra;
+      const std::size_t before = jl.size();
+      for (int q = 0; q < n_runs; ++q) {
+        const CellRun& run = runs[q];
+        const Index e = cell_start_[run.last + 1];
+        Index s = sorted && run.first == ci ? static_cast<Index>(i + 1) : cell_start_[run.first];
+        if (sorted && run.code != kImagePerPair) {  // the hot case: j = s .. e, one image shift
+          const Vec3 xs = xi - box.shift[run.code];
+          for (; s < e; ++s) {
+            const Vec3 d = x[s] - xs;
+            const double reach = ri_extra + radius[s];
+            if (d.squaredNorm() < reach * reach) {
+              jl.push_back(s);
+              il.push_back(run.code);
             }
           }
-      if (!per_cell_image) {  // periodic axes with < 3 cells repeat cells
-        std::sort(neigh, neigh + m);
-        m = static_cast<int>(std::unique(neigh, neigh + m) - neigh);
-      }
-      const Vec3 xi = p.x[i];
-      const double ri = p.radius[i];
-      const std::size_t before = jl.size();
-      for (int q = 0; q < m; ++q) {
-        Index s = cell_start_[neigh[q]];
-        if (sorted) {
-          if (neigh[q] < ci) continue;           // met from the other side
-          if (neigh[q] == ci) s = static_cast<Index>(i + 1);  // storage == order_ in sorted mode
+          continue;
         }
-        for (; s < cell_start_[neigh[q] + 1]; ++s) {
-          const Index j = order_[s];
+        for (; s < e; ++s) {
+          const Index j = sorted ? s : order_[s];
           if (!sorted && j <= i) continue;
-          Vec3 d = p.x[j] - xi;
-          const std::uint8_t code = per_cell_image ? neigh_image[q] : box.image_code(d);
+          Vec3 d = x[j] - xi;
+          const std::uint8_t code = run.code != kImagePerPair ? run.code : box.image_code(d);
           if (code != PeriodicBox::kNoShift) d += box.shift[code];
-          const double reach = ri + p.radius[j] + extra;
+          const double reach = ri_extra + radius[j];
           if (d.squaredNorm() < reach * reach) {
             jl.push_back(j);
             il.push_back(code);
           }
         }
       }
-      count[i + 1] = static_cast<Index>(jl.size() - before);
+      out.start[i + 1] = static_cast<Index>(jl.size() - before);
     }
+    jl.swap(js_[chunk]);
+    il.swap(imgs_[chunk]);
   }
-  out.start.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) out.start[i + 1] = out.start[i] + count[i + 1];
-  out.j.clear();
-  out.image.clear();
-  out.j.reserve(out.start[n]);
-  out.image.reserve(out.start[n]);
-  for (int t = 0; t < threads; ++t) {  // thread chunks are consecutive ranges of i
-    out.j.insert(out.j.end(), js[t].begin(), js[t].end());
-    out.image.insert(out.image.end(), imgs[t].begin(), imgs[t].end());
+  std::vector<std::size_t> at(chunks + 1, 0);
+  for (std::size_t c = 0; c < chunks; ++c) at[c + 1] = at[c] + js_[c].size();
+  for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
+  out.j.resize(at[chunks]);
+  out.image.resize(at[chunks]);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    std::copy(js_[c].begin(), js_[c].end(), out.j.begin() + at[c]);
+    std::copy(imgs_[c].begin(), imgs_[c].end(), out.image.begin() + at[c]);
   }
 }
 
@@ -157,11 +212,13 @@ void build_pairs_brute_force(const ParticleStore& p, const PeriodicBox& box, dou
 }
 
 void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, int threads, PairList& fresh) {
-  if (old.history.touching.empty()) return;
   const std::size_t n = fresh.start.size() - 1;
+  const bool any = !old.history.touching.empty();
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     for (Index k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
+      fresh.history.clear(k);
+      if (!any) continue;
       const Index a = new_to_old[i], b = new_to_old[fresh.j[k]];
       const Index owner = std::min(a, b), other = std::max(a, b);
       if (owner + 1 >= old.start.size()) continue;

@@ -2,6 +2,7 @@
 // Pair search: a cell grid (fast path) and all-pairs (reference). Both list every pair with
 // |x_j - x_i| < R_i + R_j + extra, periodic images included, and store it under the lower
 // storage index.
+#include <cstdint>
 #include <vector>
 
 #include "neighbors/contact_history.hpp"
@@ -25,19 +26,32 @@ class CellGrid {
                    PairList& out) const;
 
  private:
+  struct CellRun {  // cells first..last (consecutive indices), reached with one image code
+    int first, last;
+    std::uint8_t code;
+  };
+  static constexpr std::uint8_t kImagePerPair = 255;  // the pair's own minimum image
+  // The cells around ci (only those of index >= ci if forward_only) as runs; returns the count.
+  int stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const;
   int cell_of(const Vec3& x) const;
+  int linear(const int* c) const;  // cell index of per-axis cell coordinates c[0..2]
   PeriodicBox box_;
   int n_[3] = {1, 1, 1};
+  int fast_ = 0, mid_ = 1, slow_ = 2;  // axes by how fast the cell index varies along them
   Vec3 inv_cell_ = Vec3::Ones();
   std::vector<int> cell_;            // per storage index (of the binned positions)
   std::vector<Index> order_;         // storage indices sorted by cell
   std::vector<Index> cell_start_;    // order_[cell_start_[c] .. cell_start_[c+1]) are in cell c
+  mutable std::vector<std::vector<Index>> js_;  // per-chunk scratch of build_pairs, kept for its capacity
+  mutable std::vector<std::vector<std::uint8_t>> imgs_;
 };
 
 void build_pairs_brute_force(const ParticleStore& p, const PeriodicBox& box, double extra, PairList& out);
 
 // Carries contact history from `old` (built for the storage order before a permutation) into
-// `fresh`; new_to_old[k] is the old storage index of new slot k.
+// `fresh`; new_to_old[k] is the old storage index of new slot k. The pair version writes every
+// entry of fresh.history (sized, not filled, by resize_layout); the wall version only copies
+// into a cleared history.
 void transfer_history(const PairList& old, const std::vector<Index>& new_to_old, int threads, PairList& fresh);
 void transfer_history(const WallList& old, const std::vector<Index>& new_to_old, std::size_t old_count,
                       WallList& fresh);
