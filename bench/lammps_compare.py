@@ -1,12 +1,19 @@
 #!/usr/bin/env python3
 """recoat against LAMMPS (Debian's lammps package) on the identical settling scene.
 
-usage: lammps_compare.py SETTLE_BENCH OUT.json [--particles N] [--steps S]
+usage: lammps_compare.py SETTLE_BENCH OUT.json [--particles N] [--steps S] [--spread-steps S]
 The same particle set (settle_bench --write-lammps), hooke + linear_history with damping tsuji
 0.304421 (e = 0.4), no tension cut-off and the Cundall-Strack slip rule on our side (what LAMMPS'
 models do), the same time step and skin. recoat with 1 and 2 OpenMP threads, LAMMPS with 1 and 2
 MPI ranks (Debian's build has no OpenMP package). Reports ns per particle-step, the ratio of wall
 times and both codes' settled bed height and packing fraction.
+
+Then spreading (unless --spread-steps 0): recoat's settled bed (2 threads) is the start of both
+codes' runs (settle_bench --spread, lammps/spread.in): a 200 um blade box spanning y, lower edge
+60 um above the floor, moves along x at 10 mm/s (LAMMPS: a block region with `move`, a
+wall/gran/region wall with the same law). Compared: wall times, and the powder the blade leaves
+behind it, as the particle volume per unit area (the layer's effective thickness) in the strip it
+has crossed.
 """
 import argparse
 import json
@@ -33,6 +40,85 @@ def lammps_dump(path):
     return rows, side
 
 
+def box_of(data_file):
+    lo, hi = {}, {}
+    for line in open(data_file):
+        m = re.match(r"\s*(\S+)\s+(\S+)\s+([xyz])lo\s+[xyz]hi", line)
+        if m:
+            lo[m.group(3)], hi[m.group(3)] = float(m.group(1)), float(m.group(2))
+        if line.startswith("Atoms"):
+            break
+    return lo, hi
+
+
+def layer_behind(xyzr, x_from, x_to, width):
+    """Particle volume per unit area with centres in x_from <= x < x_to [m], and their count."""
+    sel = [r for x, _, _, r in xyzr if x_from <= x < x_to]
+    return {"layer_thickness": sum(4 / 3 * math.pi * r ** 3 for r in sel) / ((x_to - x_from) * width),
+            "layer_particles": len(sel)}
+
+
+def read_csv(path):
+    rows = open(path).read().splitlines()[1:]
+    return [tuple(map(float, l.split(","))) for l in rows]
+
+
+def run_lammps(script, variables, ranks, tmp, tag):
+    dump = os.path.join(tmp, f"{tag}-{ranks}.dump")
+    log_file = os.path.join(tmp, f"{tag}-{ranks}.log")
+    cmd = ["lmp", "-in", os.path.join(HERE, "lammps", script)]
+    for k, v in dict(variables, OUT=dump).items():
+        cmd += ["-var", k, str(v)]
+    cmd += ["-log", log_file, "-screen", "none"]
+    if ranks > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+    subprocess.run(cmd, check=True, capture_output=True)
+    loop = float(re.search(r"Loop time of ([0-9.eE+-]+) on", open(log_file).read()).group(1))
+    rows, side = lammps_dump(dump)
+    return loop, rows, side
+
+
+def spread(a, tmp, env, settled):
+    data = os.path.join(tmp, "spread.data")
+    gap, speed, thickness, x0_fraction = 60e-6, 0.01, 200e-6, 0.1  # settle_bench's Blade defaults
+    ours = []
+    for t in (1, 2):
+        final = os.path.join(tmp, f"ours-spread-{t}.csv")
+        r = subprocess.run([a.bench, "--particles", str(a.particles), "--threads", str(t), "--gamma", "0",
+                            "--steps", str(a.spread_steps), "--skin", str(a.skin), "--cutoff", "0", "--slip", "cs",
+                            "--spread", settled, "--blade-gap", str(gap), "--blade-speed", str(speed),
+                            "--write-lammps", data, "--write-final", final],
+                           capture_output=True, text=True, check=True, env=env)
+        run = json.loads(r.stdout)[0]
+        run["final"] = read_csv(final)
+        ours.append(run)
+    dt = ours[0]["time_step"]
+    lo, hi = box_of(data)
+    side = hi["x"] - lo["x"]
+    n = ours[0]["particles"]
+    bx0 = x0_fraction * side
+    variables = {"DATA": data, "DT": repr(dt), "SKIN": repr(a.skin), "STEPS": a.spread_steps, "BX0": repr(bx0),
+                 "BX1": repr(bx0 + thickness), "YLO": repr(lo["y"] - 1e-3), "YHI": repr(hi["y"] + 1e-3),
+                 "GAP": repr(gap), "ZTOP": repr(hi["z"]), "SPEED": repr(speed)}
+    travel = speed * dt * a.spread_steps
+    strip = (bx0 + thickness + 50e-6, bx0 + travel - 50e-6)  # crossed by the blade's trailing face
+    theirs = []
+    for ranks in (1, 2):
+        loop, rows, _ = run_lammps("spread.in", variables, ranks, tmp, "lammps-spread")
+        t = {"code": "lammps", "ranks": ranks, "particles": len(rows), "steps": a.spread_steps, "time_step": dt,
+             "wall_time": loop, "ns_per_particle_step": 1e9 * loop / (a.spread_steps * n)}
+        t.update(layer_behind(rows, *strip, side))
+        theirs.append(t)
+    for run in ours:
+        run.update(layer_behind(run.pop("final"), *strip, side))
+    return {"scene": f"spread {n} particles, {a.spread_steps} steps ({travel * 1e3:.2f} mm of blade travel), "
+                     f"blade gap {gap * 1e6:.0f} um, {speed * 1e3:.0f} mm/s, gamma 0",
+            "strip": strip, "recoat": ours, "lammps": theirs,
+            "speedup_1": theirs[0]["wall_time"] / ours[0]["wall_time"],
+            "speedup_2": theirs[1]["wall_time"] / ours[1]["wall_time"],
+            "layer_thickness_rel_diff": ours[1]["layer_thickness"] / theirs[1]["layer_thickness"] - 1}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("bench")
@@ -40,6 +126,7 @@ def main():
     ap.add_argument("--particles", type=int, default=20000)
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--skin", type=float, default=5e-6)
+    ap.add_argument("--spread-steps", type=int, default=-1, help="spreading steps (default: --steps; 0: none)")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="recoat-lammps-")
     data = os.path.join(tmp, "bed.data")
@@ -55,17 +142,9 @@ def main():
         ours.append(run)
     dt = ours[0]["time_step"]
     theirs = []
+    variables = {"DATA": data, "DT": repr(dt), "SKIN": repr(a.skin), "STEPS": a.steps}
     for ranks in (1, 2):
-        dump = os.path.join(tmp, f"lammps-{ranks}.dump")
-        cmd = ["lmp", "-in", os.path.join(HERE, "lammps", "settle.in"), "-var", "DATA", data, "-var", "DT", repr(dt),
-               "-var", "SKIN", repr(a.skin), "-var", "STEPS", str(a.steps), "-var", "OUT", dump,
-               "-log", os.path.join(tmp, f"lammps-{ranks}.log"), "-screen", "none"]
-        if ranks > 1:
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
-        subprocess.run(cmd, check=True, capture_output=True)
-        log = open(os.path.join(tmp, f"lammps-{ranks}.log")).read()
-        loop = float(re.search(r"Loop time of ([0-9.eE+-]+) on", log).group(1))
-        rows, side = lammps_dump(dump)
+        loop, rows, side = run_lammps("settle.in", variables, ranks, tmp, "lammps")
         t = {"code": "lammps", "ranks": ranks, "particles": len(rows), "steps": a.steps, "time_step": dt,
              "wall_time": loop, "ns_per_particle_step": 1e9 * loop / (a.steps * a.particles)}
         t.update(bed(rows, side))
@@ -76,11 +155,22 @@ def main():
               "speedup_2": theirs[1]["wall_time"] / ours[1]["wall_time"],
               "bed_height_rel_diff": ours[1]["bed_height"] / theirs[1]["bed_height"] - 1,
               "packing_fraction_diff": ours[1]["bed_packing_fraction"] - theirs[1]["bed_packing_fraction"]}
+    if a.spread_steps < 0:
+        a.spread_steps = a.steps
+    if a.spread_steps > 0:
+        result["spread"] = spread(a, tmp, env, os.path.join(tmp, "ours-2.csv"))
     json.dump(result, open(a.out, "w"), indent=2)
     print(f"settle {a.particles} x {a.steps}: recoat {ours[0]['ns_per_particle_step']:.0f} / {ours[1]['ns_per_particle_step']:.0f} ns, "
           f"LAMMPS {theirs[0]['ns_per_particle_step']:.0f} / {theirs[1]['ns_per_particle_step']:.0f} ns per particle-step (1 / 2); "
           f"speed-up {result['speedup_1']:.2f} / {result['speedup_2']:.2f}; bed height {ours[1]['bed_height']*1e6:.1f} vs "
           f"{theirs[1]['bed_height']*1e6:.1f} um, packing {ours[1]['bed_packing_fraction']:.4f} vs {theirs[1]['bed_packing_fraction']:.4f}")
+    if "spread" in result:
+        sp = result["spread"]
+        o, t = sp["recoat"], sp["lammps"]
+        print(f"{sp['scene']}: recoat {o[0]['ns_per_particle_step']:.0f} / {o[1]['ns_per_particle_step']:.0f} ns, "
+              f"LAMMPS {t[0]['ns_per_particle_step']:.0f} / {t[1]['ns_per_particle_step']:.0f} ns per particle-step "
+              f"(1 / 2); speed-up {sp['speedup_1']:.2f} / {sp['speedup_2']:.2f}; layer left behind "
+              f"{o[1]['layer_thickness']*1e6:.1f} vs {t[1]['layer_thickness']*1e6:.1f} um")
 
 
 if __name__ == "__main__":

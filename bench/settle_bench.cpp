@@ -7,6 +7,7 @@
 //   settle_bench [--particles 5000,20000] [--threads 1,2] [--steps 4000] [--gamma 0,1e-4] [--skin m]
 //                [--warmup STEPS] [--repeat R] [--sleep 0|1] [--sort 0|1] [--cutoff 0|1]
 //                [--slip 4c|cs] [--write-lammps DATA_FILE] [--write-final CSV]
+//                [--spread SETTLED_CSV [--blade-gap m] [--blade-speed m/s]]
 // --sleep switches sleeping particles on, --sort 0 the cell-order re-sort off, --cutoff 0 the
 // normal tension cut-off off and --slip cs the Cundall-Strack slip rule on (as in LAMMPS'
 // hooke + linear_history); --write-lammps writes the initial particles as a LAMMPS data file
@@ -16,6 +17,9 @@
 // --warmup runs that many steps untimed first (e.g. to time the settled bed only); --repeat times
 // R blocks of --steps and reports the fastest and the median block (this machine is noisy).
 // phase_seconds splits the timed blocks' wall time by part of the step (Simulation::phase_times).
+// --spread CSV (a bed written by --write-final, same --particles) times spreading instead: a
+// blade box spanning y, lower edge --blade-gap (60 um) above the substrate, crosses the bed
+// along x at --blade-speed (0.01 m/s); gamma 0; --write-lammps then writes that scene.
 #include <omp.h>
 
 #include <algorithm>
@@ -64,6 +68,42 @@ recoat::Scene settling_scene(std::size_t n, double gamma, std::uint64_t seed, co
   return s;
 }
 
+struct Blade {
+  double gap = 60e-6;           // lower edge above the substrate [m]
+  double speed = 0.01;          // [m/s] along +x
+  double x0_fraction = 0.1;     // trailing face at this fraction of the box side at t = 0
+  double thickness = 200e-6;    // along x [m]
+};
+
+// The spreading scene: the settled bed of settle_bench --write-final in the same box, and a
+// blade (a solid box spanning y, from `gap` to the top of the domain) crossing it along x;
+// particles the blade's initial volume would hold are left out.
+recoat::Scene spreading_scene(std::size_t n, const std::string& settled_csv, const Blade& b, const Toggles& tg) {
+  recoat::Scene s = settling_scene(n, 0.0, 1, tg);
+  s.particles.clear();
+  const double side = s.domain.hi.x() - s.domain.lo.x();
+  recoat::Box box;
+  box.lo = {b.x0_fraction * side, s.domain.lo.y() - 1e-3, b.gap};
+  box.hi = {b.x0_fraction * side + b.thickness, s.domain.hi.y() + 1e-3, s.domain.hi.z()};
+  FILE* f = std::fopen(settled_csv.c_str(), "r");
+  if (!f) throw std::runtime_error("cannot read " + settled_csv);
+  char line[256];
+  if (!std::fgets(line, sizeof line, f)) throw std::runtime_error(settled_csv + ": empty");
+  double x, y, z, r;
+  while (std::fscanf(f, "%lf,%lf,%lf,%lf", &x, &y, &z, &r) == 4) {
+    const recoat::Vec3 c(x, y, z);
+    if ((c.cwiseMax(box.lo).cwiseMin(box.hi) - c).norm() < r) continue;
+    recoat::Particle q;
+    q.position = c;
+    q.radius = r;
+    q.id = s.particles.size();
+    s.particles.push_back(q);
+  }
+  std::fclose(f);
+  s.walls.push_back({"blade", box, {b.speed, 0, 0}, 0});
+  return s;
+}
+
 void write_lammps_data(const std::string& file, const recoat::Scene& s) {
   FILE* f = std::fopen(file.c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + file);
@@ -105,7 +145,8 @@ int main(int argc, char** argv) {
   int repeat = 1;
   bool sleep = false, sort = true;
   Toggles tg;
-  std::string lammps_file, final_file;
+  std::string lammps_file, final_file, spread_file;
+  Blade blade;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a], v = argv[a + 1];
     if (k == "--particles") sizes = parse_list<std::size_t>(v);
@@ -121,6 +162,9 @@ int main(int argc, char** argv) {
     else if (k == "--slip") tg.slip = v == "cs" ? recoat::SlipHistory::always_increment : recoat::SlipHistory::skip_after_slip;
     else if (k == "--write-lammps") lammps_file = v;
     else if (k == "--write-final") final_file = v;
+    else if (k == "--spread") spread_file = v;
+    else if (k == "--blade-gap") blade.gap = std::stod(v);
+    else if (k == "--blade-speed") blade.speed = std::stod(v);
     else { std::fprintf(stderr, "unknown option %s\n", k.c_str()); return 2; }
   }
   std::printf("[\n");
@@ -133,7 +177,12 @@ int main(int argc, char** argv) {
         o.skin = skin;
         o.sleep.enabled = sleep;
         o.sort_particles = sort;
-        const recoat::Scene scene = settling_scene(n, gamma, 1, tg);
+        if (!spread_file.empty() && gamma != 0.0) {
+          std::fprintf(stderr, "--spread: gamma 0 only (the settled bed file is non-adhesive)\n");
+          return 2;
+        }
+        const recoat::Scene scene =
+            spread_file.empty() ? settling_scene(n, gamma, 1, tg) : spreading_scene(n, spread_file, blade, tg);
         if (!lammps_file.empty()) {
           write_lammps_data(lammps_file, scene);
           lammps_file.clear();
@@ -161,14 +210,14 @@ int main(int argc, char** argv) {
           std::fclose(f);
         }
         const double ps = double(steps) * double(sim.particle_count());
-        std::printf("%s  {\"scene\": \"settle\", \"particles\": %zu, \"surface_energy\": %g, \"threads\": %d, "
+        std::printf("%s  {\"scene\": \"%s\", \"particles\": %zu, \"surface_energy\": %g, \"threads\": %d, "
                     "\"warmup_steps\": %llu, \"steps\": %llu, \"repeat\": %d, \"time_step\": %.4g, \"wall_time\": %.3f, "
                     "\"particle_steps_per_second\": %.4g, \"ns_per_particle_step\": %.2f, "
                     "\"ns_per_particle_step_median\": %.2f, \"neighbor_rebuilds\": %llu, \"coordination_number\": %.3f, \"pairs_per_particle\": %.2f, "
                     "\"peak_relative_overlap\": %.4f, \"sleep\": %s, \"sort\": %s, \"tension_cutoff\": %s, \"slip\": \"%s\", "
                     "\"asleep\": %llu, \"bed_height\": %.6g, \"bed_packing_fraction\": %.5f, "
                     "\"phase_seconds\": {\"integrate\": %.3f, \"neighbor_build\": %.3f, \"forces\": %.3f, \"checks\": %.3f}}",
-                    first ? "" : ",\n", sim.particle_count(), gamma, t, static_cast<unsigned long long>(warmup),
+                    first ? "" : ",\n", spread_file.empty() ? "settle" : "spread", sim.particle_count(), gamma, t, static_cast<unsigned long long>(warmup),
                     static_cast<unsigned long long>(steps), repeat, sim.time_step(), wall, ps / wall, 1e9 * wall / ps,
                     1e9 * median / ps, static_cast<unsigned long long>(d.neighbor_rebuilds), d.coordination_number,
                     double(sim.neighbor_pairs().size()) / double(sim.particle_count()),

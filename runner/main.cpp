@@ -1,5 +1,7 @@
 // recoat: the local runner. A thin layer over the engine and the spec library.
-//   recoat run SPEC.json -o DIR [--threads N]     the recoating process; DIR/metrics.json, result.h5, particles.csv
+//   recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR]
+//                                                 any spec kind; DIR/metrics.json, result.h5, particles.csv;
+//                                                 recoating runs load/save the first settle in CACHE_DIR
 //   recoat validate SPEC.json                     check a spec, list every bad field
 //   recoat plot DIR                               PNGs of the layer and the fields from DIR/result.h5
 //   recoat analyze PARTICLES --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
@@ -36,7 +38,7 @@ void on_signal(int) { g_interrupted = true; }
 int usage() {
   std::fputs(
       "usage:\n"
-      "  recoat run SPEC.json -o DIR [--threads N]\n"
+      "  recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR]\n"
       "  recoat validate SPEC.json\n"
       "  recoat plot DIR\n"
       "  recoat analyze PARTICLES.csv|RESULT.h5 --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n",
@@ -94,12 +96,13 @@ class ProgressView {
 };
 
 int cmd_run(int argc, char** argv) {
-  std::string spec_path, out;
+  std::string spec_path, out, settled_beds;
   int threads = -1;
   for (int a = 0; a < argc; ++a) {
     const std::string k = argv[a];
     if ((k == "-o" || k == "--out") && a + 1 < argc) out = argv[++a];
     else if (k == "--threads" && a + 1 < argc) threads = std::stoi(argv[++a]);
+    else if (k == "--settled-beds" && a + 1 < argc) settled_beds = argv[++a];
     else if (spec_path.empty() && k[0] != '-') spec_path = k;
     else return usage();
   }
@@ -110,7 +113,8 @@ int cmd_run(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   ProgressView view;
-  const RunOutcome o = run_spec(doc, spec_text, out, threads, [&](const RunProgress& p) { return view.update(p); });
+  const RunOutcome o =
+      run_spec(doc, spec_text, out, threads, [&](const RunProgress& p) { return view.update(p); }, settled_beds);
   std::fputs(o.summary.c_str(), stdout);
   for (const auto& w : o.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   std::printf("wrote %s/ (%s, %s)\n", out.c_str(), o.metrics_file.c_str(),

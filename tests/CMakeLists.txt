@@ -15,6 +15,7 @@ add_executable(recoat_engine_tests
   engine/test_layer_metrics.cpp
   engine/test_recoating.cpp
   engine/test_sleep.cpp
+  engine/test_settled_bed.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
 # ctest runs two tests at once on two cores: one OpenMP thread each (tests that are about
@@ -25,6 +26,10 @@ gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300
 add_executable(recoat_spec_tests spec/test_spec_json.cpp)
 target_link_libraries(recoat_spec_tests PRIVATE recoat::spec recoat_flags GTest::gtest_main)
 gtest_discover_tests(recoat_spec_tests PROPERTIES LABELS spec TIMEOUT 60)
+
+add_executable(recoat_pipeline_tests pipeline/test_settled_bed_folder.cpp)
+target_link_libraries(recoat_pipeline_tests PRIVATE recoat::pipeline recoat_flags GTest::gtest_main)
+gtest_discover_tests(recoat_pipeline_tests PROPERTIES LABELS pipeline TIMEOUT 60)
 
 add_test(NAME runner.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_runner.sh $<TARGET_FILE:recoat>
          ${PROJECT_SOURCE_DIR}/examples)

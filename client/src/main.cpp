@@ -126,14 +126,14 @@ json parse_value(const std::string& text) {
   return v.is_discarded() ? json(text) : v;
 }
 
-// Numeric and string leaves of the metrics as "a.b" columns (arrays as "a.0.b").
+// Numeric and boolean leaves of the metrics as "a.b" columns (arrays as "a.0.b").
 void flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
   if (j.is_object() || j.is_array()) {
     std::size_t i = 0;
     for (auto it = j.begin(); it != j.end(); ++it, ++i)
       flatten(*it, prefix.empty() ? (j.is_object() ? it.key() : std::to_string(i))
                                   : prefix + "." + (j.is_object() ? it.key() : std::to_string(i)), out);
-  } else if (j.is_number()) {
+  } else if (j.is_number() || j.is_boolean()) {
     out[prefix] = j.dump();
   }
 }

@@ -132,7 +132,88 @@ Scene recoating_scene(const RecoatingSpec& s) {
   return scene;
 }
 
-RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& progress) {
+namespace {
+// The first settle's scene: the reservoir alone (piston, its left wall, the separator to the
+// bed), with the particles of recoating_scene(). Nothing in it depends on the bed, blade, dose
+// or layer, so its result can be shared by runs that differ only in those (settling_key).
+Scene reservoir_scene(const RecoatingSpec& s, const Layout& l, std::vector<Particle> particles) {
+  Scene scene;
+  const double W = s.bed_width, w = l.w;
+  const double z_min = l.piston_top - 4 * w;
+  scene.domain.lo = Vec3(l.xr0 - 2 * w, 0, z_min);
+  scene.domain.hi = Vec3(l.xr1 + 2 * w, W, l.grid_top + 1e-4);
+  scene.domain.periodic[1] = true;
+  scene.materials = {s.material};
+  scene.interactions = {s.particle_particle, s.particle_substrate.value_or(s.particle_particle)};
+  scene.walls = {
+      {"reservoir_piston", y_box(l.xr0, l.xr1, l.piston_top - w, l.piston_top, W), Vec3::Zero(), 1},
+      {"reservoir_wall", y_box(l.xr0 - w, l.xr0, z_min - w, 0.0, W), Vec3::Zero(), 1},
+      {"bed_left_wall", y_box(l.xr1, 0.0, z_min - w, 0.0, W), Vec3::Zero(), 1},
+  };
+  scene.particles = std::move(particles);
+  return scene;
+}
+
+void put(std::ostringstream& o, const char* name, double v) { o << name << '=' << v << '\n'; }
+
+void put_law(std::ostringstream& o, const char* prefix, const ContactLaw& c) {
+  const std::string p = prefix;
+  put(o, (p + ".normal.stiffness").c_str(), c.normal.stiffness);
+  put(o, (p + ".normal.restitution").c_str(), c.normal.restitution);
+  put(o, (p + ".normal.tension_cutoff").c_str(), c.normal.tension_cutoff);
+  put(o, (p + ".tangential.friction").c_str(), c.tangential.friction);
+  put(o, (p + ".tangential.stiffness_ratio").c_str(), c.tangential.stiffness_ratio);
+  put(o, (p + ".tangential.slip_history").c_str(), static_cast<int>(c.tangential.slip_history));
+  put(o, (p + ".rolling.law").c_str(), static_cast<int>(c.rolling.law));
+  put(o, (p + ".rolling.viscous_coefficient").c_str(), c.rolling.viscous_coefficient);
+  put(o, (p + ".rolling.friction").c_str(), c.rolling.friction);
+  put(o, (p + ".rolling.stiffness_ratio").c_str(), c.rolling.stiffness_ratio);
+  put(o, (p + ".adhesion.surface_energy").c_str(), c.adhesion.surface_energy);
+  put(o, (p + ".adhesion.hamaker").c_str(), c.adhesion.hamaker);
+  put(o, (p + ".adhesion.cutoff_force_fraction").c_str(), c.adhesion.cutoff_force_fraction);
+}
+}  // namespace
+
+std::string settling_key(const RecoatingSpec& s) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "recoat settled bed v1\n";
+  put(o, "particles", double(s.particles));
+  o << "seed=" << s.seed << '\n';
+  put(o, "psd.median_diameter", s.size_distribution.median_diameter);
+  put(o, "psd.sigma", s.size_distribution.sigma);
+  put(o, "psd.min_diameter", s.size_distribution.min_diameter);
+  put(o, "psd.max_diameter", s.size_distribution.max_diameter);
+  put(o, "psd.clamp", s.size_distribution.clamp);
+  put(o, "material.density", s.material.density);
+  put_law(o, "particle_particle", s.particle_particle);
+  put_law(o, "particle_substrate", s.particle_substrate.value_or(s.particle_particle));
+  put(o, "bed_width", s.bed_width);
+  put(o, "reservoir_length", s.reservoir_length);
+  put(o, "wall_thickness", s.wall_thickness);
+  put(o, "settle_speed", s.settle_speed);
+  put(o, "max_settle_time", s.max_settle_time);
+  const SimulationOptions& n = s.options;
+  put(o, "time_step", n.time_step);
+  put(o, "time_step_factor", n.time_step_factor);
+  put(o, "allow_unsafe_time_step", n.allow_unsafe_time_step);
+  put(o, "threads", n.threads);  // sums are in thread order: the count changes the round-off
+  put(o, "neighbor_search", static_cast<int>(n.neighbor_search));
+  put(o, "skin", n.skin);
+  put(o, "sort_particles", n.sort_particles);
+  put(o, "max_relative_overlap", n.max_relative_overlap);
+  put(o, "kinetic_energy_factor", n.kinetic_energy_factor);
+  put(o, "energy_check_interval", double(n.energy_check_interval));
+  put(o, "sleep.enabled", n.sleep.enabled);
+  put(o, "sleep.speed", n.sleep.speed);
+  put(o, "sleep.acceleration", n.sleep.acceleration);
+  put(o, "sleep.window", n.sleep.window);
+  put(o, "sleep.check_interval", double(n.sleep.check_interval));
+  put(o, "sleep.wake_distance", n.sleep.wake_distance);
+  return o.str();
+}
+
+RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store) {
   Scene scene = recoating_scene(s);
   double volume = 0;
   for (const auto& p : scene.particles) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3);
@@ -142,10 +223,44 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
                          "<= " + std::to_string(scene.particles.size()) + " (the reservoir grid is full)"}});
   RecoatingResult out;
   out.particles_total = scene.particles.size();
-  Simulation sim(std::move(scene), s.options);
-  out.time_step = sim.time_step();
-  out.threads = sim.threads();
-  const double dt = sim.time_step();
+  // Timed snapshots inside the first settle exist only where it is computed: no cache then.
+  if (s.snapshot_interval > 0) store = nullptr;
+  const std::string key = store ? settling_key(s) : std::string();
+  std::optional<SettledBed> cached = store ? store->load(key) : std::nullopt;
+  if (cached && cached->particles_placed != out.particles_total) cached.reset();  // not this spec's
+  // The first settle runs in the reservoir's own scene; the process then continues in the
+  // whole scene from its particles (a fresh Simulation, whether the bed was cached or not).
+  std::unique_ptr<Simulation> reservoir_sim, process_sim;
+  Simulation* sim = nullptr;
+  if (!cached) {
+    reservoir_sim = std::make_unique<Simulation>(reservoir_scene(s, l, scene.particles), s.options);
+    sim = reservoir_sim.get();
+  }
+  double time_offset = 0.0;  // simulated time and steps of the first settle, once past it
+  std::uint64_t steps_offset = 0;
+  auto start_process = [&](const SettledBed& bed) {
+    scene.particles.clear();
+    for (std::size_t i = 0; i < bed.particles.size(); ++i) {
+      Particle q;
+      q.position = bed.particles.position[i];
+      q.velocity = bed.particles.velocity[i];
+      q.angular_velocity = bed.particles.angular_velocity[i];
+      q.radius = bed.particles.radius[i];
+      q.material = bed.particles.material[i];
+      q.id = bed.particles.id[i];
+      scene.particles.push_back(q);
+    }
+    process_sim = std::make_unique<Simulation>(std::move(scene), s.options);
+    sim = process_sim.get();
+    time_offset = bed.time;
+    steps_offset = bed.steps;
+    reservoir_sim.reset();
+  };
+  if (cached) start_process(*cached);
+  out.time_step = sim->time_step();
+  out.threads = sim->threads();
+  out.settled_bed_reused = cached.has_value();
+  const double dt = sim->time_step();
   constexpr std::size_t kStages = 5;
   std::size_t stage = 0;
   const char* stage_name = "settle";
@@ -153,8 +268,8 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   // Timed snapshots, checked between chunks of at most 500 steps (2 ms at the default step).
   auto maybe_snapshot = [&] {
     if (s.snapshot_interval <= 0) return;
-    while (sim.time() >= next_snapshot) {
-      out.snapshots.push_back({std::string(stage_name) + " (timed)", sim.time(), sim.snapshot()});
+    while (time_offset + sim->time() >= next_snapshot) {
+      out.snapshots.push_back({std::string(stage_name) + " (timed)", time_offset + sim->time(), sim->snapshot()});
       next_snapshot += s.snapshot_interval;
     }
   };
@@ -174,7 +289,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
       throw Cancelled();
   };
   auto finish_stage = [&](std::uint64_t steps_at_start) {
-    const double steps = double(sim.steps_done() - steps_at_start);
+    const double steps = double(sim->steps_done() - steps_at_start);
     if (stage == 0) expected[2] = expected[4] = std::max(steps, 1.0);  // later settles ~ the first
     done_before += steps;
     expected[stage] = steps;
@@ -182,11 +297,11 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   // Settle until the rms speed is below settle_speed, checked every `chunk` steps.
   auto settle = [&](const char* name) {
     stage_name = name;
-    const std::uint64_t at_start = sim.steps_done();
+    const std::uint64_t at_start = sim->steps_done();
     const std::uint64_t chunk = 500, limit = static_cast<std::uint64_t>(s.max_settle_time / dt);
-    const double start = std::max(rms_speed(sim, s.material.density), 10 * s.settle_speed);
+    const double start = std::max(rms_speed(*sim, s.material.density), 10 * s.settle_speed);
     for (std::uint64_t done = 0;; done += chunk) {
-      const double v = rms_speed(sim, s.material.density);
+      const double v = rms_speed(*sim, s.material.density);
       // Progress: the rms speed's way down to settle_speed on a log scale (it rises while the
       // powder falls, so the fraction can step back).
       report(name, std::log(start / std::max(v, s.settle_speed)) / std::log(start / s.settle_speed));
@@ -195,35 +310,58 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
         out.warnings.push_back(std::string(name) + ": not settled after max_settle_time (rms speed " + std::to_string(v) + " m/s)");
         break;
       }
-      sim.run(chunk);
+      sim->run(chunk);
       maybe_snapshot();
     }
-    expected[stage] = std::max(expected[stage], double(sim.steps_done() - at_start));
+    expected[stage] = std::max(expected[stage], double(sim->steps_done() - at_start));
     report(name, 1.0);
-    if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
+    if (s.stage_snapshots) out.snapshots.push_back({name, time_offset + sim->time(), sim->snapshot()});
     finish_stage(at_start);
     ++stage;
   };
   auto move_wall = [&](const char* name, std::size_t wall, const Vec3& velocity, double distance) {
     stage_name = name;
-    const std::uint64_t at_start = sim.steps_done();
-    sim.set_wall_velocity(wall, velocity);
+    const std::uint64_t at_start = sim->steps_done();
+    sim->set_wall_velocity(wall, velocity);
     const auto steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * dt)));
     expected[stage] = double(steps);
-    sim.run(steps, [&](const Progress& p) {
+    sim->run(steps, [&](const Progress& p) {
       report(name, p.fraction());
       maybe_snapshot();
       return true;
     }, 500);
-    sim.set_wall_velocity(wall, Vec3::Zero());
-    if (s.stage_snapshots) out.snapshots.push_back({name, sim.time(), sim.snapshot()});
+    sim->set_wall_velocity(wall, Vec3::Zero());
+    if (s.stage_snapshots) out.snapshots.push_back({name, time_offset + sim->time(), sim->snapshot()});
     finish_stage(at_start);
     ++stage;
   };
 
-  settle("settle");
+  SettledBed bed;
+  if (cached) {
+    bed = std::move(*cached);
+    stage_name = "settle";
+    expected[0] = expected[2] = expected[4] = std::max(double(bed.steps), 1.0);
+    report("settle", 1.0);
+    out.warnings.insert(out.warnings.end(), bed.warnings.begin(), bed.warnings.end());
+    if (s.stage_snapshots) out.snapshots.push_back({"settle", bed.time, bed.particles});
+    done_before += double(bed.steps);
+    ++stage;
+  } else {
+    const std::size_t warned = out.warnings.size();
+    settle("settle");
+    bed.particles = sim->snapshot();
+    bed.time = sim->time();
+    bed.steps = sim->steps_done();
+    bed.peak_overlap = sim->diagnostics().peak_relative_overlap;
+    bed.particles_placed = out.particles_total;
+    bed.warnings.assign(out.warnings.begin() + static_cast<std::ptrdiff_t>(warned), out.warnings.end());
+    if (store) store->save(key, bed);
+    start_process(bed);
+  }
+  out.peak_overlap = bed.peak_overlap;
+  out.particles_lost = out.particles_total - bed.particles.size();  // left the reservoir's domain
   {  // bulk packing of the reservoir: middle half of the settled height, away from the walls
-    const auto snap = sim.snapshot();
+    const ParticleSnapshot& snap = bed.particles;
     std::vector<double> tops;
     for (std::size_t i = 0; i < snap.size(); ++i) tops.push_back(snap.position[i].z() + snap.radius[i]);
     std::sort(tops.begin(), tops.end());
@@ -245,7 +383,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   settle("settle_layer");
 
   // Measure in the bed, floor at z = -t0.
-  const auto snap = sim.snapshot();
+  const auto snap = sim->snapshot();
   LayerMetricsOptions m = s.metrics;
   m.floor_z = -s.nominal_thickness;
   m.nominal_thickness = s.nominal_thickness;
@@ -265,11 +403,11 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   }
   out.particles_in_layer = layer_x.size();
   out.metrics = measure_layer(layer_x, layer_r, m);
-  for (const auto& r : sim.removed())
+  for (const auto& r : sim->removed())
     (r.position.x() > s.bed_length + l.w ? out.particles_overflow : out.particles_lost) += 1;
-  out.steps = sim.steps_done();
-  out.peak_overlap = sim.diagnostics().peak_relative_overlap;
-  out.simulated_time = sim.time();
+  out.steps = steps_offset + sim->steps_done();
+  out.peak_overlap = std::max(out.peak_overlap, sim->diagnostics().peak_relative_overlap);
+  out.simulated_time = time_offset + sim->time();
   out.final_particles = snap;
   return out;
 }

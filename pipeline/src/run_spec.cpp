@@ -1,9 +1,11 @@
 // The job of one spec, shared by `recoat run` and the server's workers.
 #include "recoat/run_spec.hpp"
+#include "recoat/settled_bed_folder.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "recoat/result_file.hpp"
@@ -85,14 +87,19 @@ RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, 
 }
 
 RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
-                              const RunProgressFn& progress) {
+                              const RunProgressFn& progress, const fs::path& settled_beds) {
   RecoatingSpec spec = parse_recoating_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
-  const RecoatingResult r = run_recoating(spec, [&](const RecoatingStage& s) {
-    const double overall = s.overall > 0 ? s.overall : (s.index + s.fraction) / s.count;
-    return !progress || progress({s.name, s.fraction, overall, s.index, s.count});
-  });
+  std::optional<SettledBedFolder> cache;
+  if (!settled_beds.empty()) cache.emplace(settled_beds);
+  const RecoatingResult r = run_recoating(
+      spec,
+      [&](const RecoatingStage& s) {
+        const double overall = s.overall > 0 ? s.overall : (s.index + s.fraction) / s.count;
+        return !progress || progress({s.name, s.fraction, overall, s.index, s.count});
+      },
+      cache ? &*cache : nullptr);
   RunInfo info{seconds_since(t0), r.threads};
   fs::create_directories(out);
   write_result_files(out, r, text);
@@ -137,11 +144,11 @@ SpecPlan plan_spec(const nlohmann::json& doc) {
 }
 
 RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
-                    const RunProgressFn& progress) {
+                    const RunProgressFn& progress, const fs::path& settled_beds) {
   const std::string kind = spec_kind(doc);
   if (kind == "custom") return run_custom_kind(doc, text, out, threads, progress);
   if (kind == "packing") return run_packing_kind(doc, text, out, threads, progress);
-  return run_recoating_kind(doc, text, out, threads, progress);
+  return run_recoating_kind(doc, text, out, threads, progress, settled_beds);
 }
 
 void write_file_atomically(const fs::path& dir, const std::string& name, const std::string& content) {

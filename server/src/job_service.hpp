@@ -2,7 +2,9 @@
 // The queue and the worker pool, knowing nothing of HTTP: jobs are validated and admitted
 // (limits, queue length, idempotency), recorded in the JobStore, run by `workers` threads each
 // with `job_threads` engine threads, and their results written to data_dir/jobs/ID/ through
-// data_dir/jobs/ID.partial/ (renamed when complete).
+// data_dir/jobs/ID.partial/ (renamed when complete). Recoating jobs share the settled-bed
+// cache data_dir/settled-beds/ (pipeline settled_bed_folder.hpp): a sweep over blade speed,
+// dose or layer thickness settles its reservoir once.
 //
 // Restart policy: on start, jobs found `running` (the previous server died or stopped during
 // the run) go back to the queue at their old place; one that has already been started

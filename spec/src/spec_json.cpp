@@ -438,6 +438,7 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
               {"wall_time", run.wall_time},
               {"threads", run.threads},
               {"peak_relative_overlap", r.peak_overlap},
+              {"settled_bed_reused", r.settled_bed_reused},
               {"version", RECOAT_VERSION}};
   j["warnings"] = r.warnings;
   j["units"] = "SI (m, s, kg); packing fractions dimensionless";

@@ -378,6 +378,11 @@ def test_api():
         # The 0.02 m/s row is the tiny job again: the same metrics (the engine is deterministic).
         status, _, first = s.json("GET", f"/v1/jobs/{jid}/metrics")
         assert float(rows[0]["packing_fraction.mean"]) == first["packing_fraction"]["mean"]
+        # ... though both sweep jobs loaded the tiny job's settled reservoir from the cache.
+        assert first["run"]["settled_bed_reused"] is False
+        assert [row["run.settled_bed_reused"] for row in rows] == ["true", "true"], rows
+        beds = os.listdir(os.path.join(s.data, "settled-beds"))
+        assert len(beds) == 1 and beds[0].endswith(".bed"), beds
         r = client(s, "--json", "submit", spec, "--wait")
         assert r.returncode == 0 and json.loads(r.stdout)["state"] == "succeeded", r
     finally:

@@ -15,6 +15,7 @@
 // All lengths in metres, speeds in m/s, times in s.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -89,6 +90,7 @@ struct RecoatingResult {
   double time_step = 0.0, simulated_time = 0.0;
   double peak_overlap = 0.0;  // largest relative overlap of the run
   int threads = 0;            // OpenMP threads used
+  bool settled_bed_reused = false;  // the first settle came from the SettledBedStore
   std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
   ParticleSnapshot final_particles;
   struct Snapshot {
@@ -99,6 +101,31 @@ struct RecoatingResult {
   std::vector<Snapshot> snapshots;  // stage ends, if stage_snapshots
 };
 
+// The reservoir after the first settle, which runs in a scene of the reservoir alone (its
+// piston and side walls): what a settled-bed cache keeps.
+struct SettledBed {
+  ParticleSnapshot particles;
+  double time = 0.0;          // [s] simulated
+  std::uint64_t steps = 0;
+  double peak_overlap = 0.0;
+  std::size_t particles_placed = 0;   // before the settle (some may have left the domain)
+  std::vector<std::string> warnings;  // e.g. not settled after max_settle_time
+};
+
+// Where settled beds are kept between runs, by settling_key(). The engine does no I/O: the
+// pipeline keeps them in a folder. load returns nothing on a miss (or an unreadable entry).
+class SettledBedStore {
+ public:
+  virtual ~SettledBedStore() = default;
+  virtual std::optional<SettledBed> load(const std::string& key) = 0;
+  virtual void save(const std::string& key, const SettledBed& bed) = 0;
+};
+
+// Canonical text of every spec field the first settle depends on (powder, seed, particle and
+// substrate laws, reservoir length and width, wall thickness, settle criteria, numerics): runs
+// whose texts are equal settle the same reservoir, whatever their blade, bed, dose or layer.
+std::string settling_key(const RecoatingSpec& spec);
+
 // The paper's stiffness for surface energy gamma: 0.05 N/m * max(1, gamma / 1e-4 J/m^2), which
 // keeps the adhesive penetration 4 pi gamma / k_N at 2.5 % (model.md section 3).
 double paper_stiffness(double surface_energy);
@@ -107,7 +134,11 @@ double paper_stiffness(double surface_energy);
 std::vector<FieldError> validate(const RecoatingSpec& spec);
 // The scene at the start of the process (particles on their grid above the piston).
 Scene recoating_scene(const RecoatingSpec& spec);
-// Runs the whole process. Throws InvalidScene, UnstableRun or Cancelled.
-RecoatingResult run_recoating(const RecoatingSpec& spec, const RecoatingProgress& progress = {});
+// Runs the whole process. Throws InvalidScene, UnstableRun or Cancelled. With a store, the
+// first settle is loaded from it when present and saved to it when computed; a run is the same
+// either way (the process always continues from the settled bed's particle state; contact
+// history starts afresh there).
+RecoatingResult run_recoating(const RecoatingSpec& spec, const RecoatingProgress& progress = {},
+                              SettledBedStore* store = nullptr);
 
 }  // namespace recoat

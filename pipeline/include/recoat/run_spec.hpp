@@ -43,10 +43,12 @@ struct RunOutcome {
 };
 
 // Runs `doc` (whose source text `text` is stored in the result files) into folder `out`,
-// creating it. threads < 0 keeps the spec's own thread count. Throws InvalidScene,
+// creating it. threads < 0 keeps the spec's own thread count. A non-empty settled_beds folder
+// is the settled-bed cache of recoating runs (settled_bed_folder.hpp). Throws InvalidScene,
 // UnstableRun, Cancelled, or std::exception for I/O failures.
 RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const std::filesystem::path& out,
-                    int threads, const RunProgressFn& progress = {});
+                    int threads, const RunProgressFn& progress = {},
+                    const std::filesystem::path& settled_beds = {});
 
 // Writes `content` to dir/name through a temporary file and a rename.
 void write_file_atomically(const std::filesystem::path& dir, const std::string& name, const std::string& content);

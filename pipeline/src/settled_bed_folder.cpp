@@ -1,0 +1,165 @@
+#include "recoat/settled_bed_folder.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+#include <unistd.h>
+
+#include "recoat/sha256.hpp"
+
+namespace recoat {
+namespace fs = std::filesystem;
+
+namespace {
+// Layout (native byte order, this build only): magic, key, scalars, warnings, then one array per
+// snapshot field, then the end magic. Doubles are stored bit for bit, so a loaded bed is the
+// computed one exactly.
+constexpr char kMagic[] = "recoat settled bed 1\n";
+constexpr char kEnd[] = "end\n";
+
+struct Writer {
+  std::string bytes;
+  template <class T>
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void text(const std::string& s) {
+    pod(static_cast<std::uint64_t>(s.size()));
+    bytes += s;
+  }
+  void item(const Vec3& v) {
+    for (int k = 0; k < 3; ++k) pod(v[k]);
+  }
+  template <class T>
+  void item(const T& v) {
+    pod(v);
+  }
+  template <class T>
+  void array(const std::vector<T>& a) {
+    pod(static_cast<std::uint64_t>(a.size()));
+    for (const T& v : a) item(v);
+  }
+};
+
+struct Reader {
+  const std::string& bytes;
+  std::size_t at = 0;
+  bool ok = true;
+  template <class T>
+  T pod() {
+    T v{};
+    if (at + sizeof v > bytes.size()) return ok = false, v;
+    std::memcpy(&v, bytes.data() + at, sizeof v);
+    at += sizeof v;
+    return v;
+  }
+  std::string text() {
+    const auto n = pod<std::uint64_t>();
+    if (!ok || n > bytes.size() - at) return ok = false, std::string();
+    std::string s = bytes.substr(at, n);
+    at += n;
+    return s;
+  }
+  template <class T>
+  T item() {
+    if constexpr (std::is_same_v<T, Vec3>) {
+      Vec3 v;
+      for (int k = 0; k < 3; ++k) v[k] = pod<double>();
+      return v;
+    } else {
+      return pod<T>();
+    }
+  }
+  template <class T, std::size_t Size = std::is_same_v<T, Vec3> ? 3 * sizeof(double) : sizeof(T)>
+  std::vector<T> array(std::uint64_t expect) {
+    const auto n = pod<std::uint64_t>();
+    if (!ok || n != expect || n > (bytes.size() - at) / Size) return ok = false, std::vector<T>();
+    std::vector<T> a(n);
+    for (auto& v : a) v = item<T>();
+    return a;
+  }
+};
+}  // namespace
+
+SettledBedFolder::SettledBedFolder(fs::path dir) : dir_(std::move(dir)) {}
+
+fs::path SettledBedFolder::file_for(const std::string& key) const { return dir_ / (sha256_hex(key) + ".bed"); }
+
+std::optional<SettledBed> SettledBedFolder::load(const std::string& key) {
+  std::ifstream in(file_for(key), std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string bytes = buf.str();
+  Reader r{bytes};
+  const std::size_t magic = sizeof kMagic - 1;
+  if (bytes.compare(0, magic, kMagic) != 0) return std::nullopt;
+  r.at = magic;
+  if (r.text() != key || !r.ok) return std::nullopt;
+  SettledBed bed;
+  bed.time = r.pod<double>();
+  bed.steps = r.pod<std::uint64_t>();
+  bed.peak_overlap = r.pod<double>();
+  bed.particles_placed = r.pod<std::uint64_t>();
+  const auto warnings = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; r.ok && k < warnings && k < 1000; ++k) bed.warnings.push_back(r.text());
+  const auto n = r.pod<std::uint64_t>();
+  if (!r.ok) return std::nullopt;
+  ParticleSnapshot& p = bed.particles;
+  p.id = r.array<std::uint64_t>(n);
+  p.material = r.array<int>(n);
+  p.radius = r.array<double>(n);
+  p.position = r.array<Vec3>(n);
+  p.velocity = r.array<Vec3>(n);
+  p.angular_velocity = r.array<Vec3>(n);
+  p.force = r.array<Vec3>(n);
+  p.torque = r.array<Vec3>(n);
+  if (!r.ok || bytes.compare(r.at, std::string::npos, kEnd) != 0) return std::nullopt;
+  return bed;
+}
+
+void SettledBedFolder::save(const std::string& key, const SettledBed& bed) {
+  Writer w;
+  w.bytes = kMagic;
+  w.text(key);
+  w.pod(bed.time);
+  w.pod(bed.steps);
+  w.pod(bed.peak_overlap);
+  w.pod(static_cast<std::uint64_t>(bed.particles_placed));
+  w.pod(static_cast<std::uint64_t>(bed.warnings.size()));
+  for (const auto& s : bed.warnings) w.text(s);
+  const ParticleSnapshot& p = bed.particles;
+  w.pod(static_cast<std::uint64_t>(p.size()));
+  w.array(p.id);
+  w.array(p.material);
+  w.array(p.radius);
+  w.array(p.position);
+  w.array(p.velocity);
+  w.array(p.angular_velocity);
+  w.array(p.force);
+  w.array(p.torque);
+  w.bytes += kEnd;
+  static std::atomic<unsigned> counter{0};
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  const fs::path dst = file_for(key);
+  const fs::path tmp = dir_ / ("." + dst.filename().string() + "." + std::to_string(::getpid()) + "." +
+                               std::to_string(counter++) + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << w.bytes;
+    out.flush();
+    if (!out) {
+      fs::remove(tmp, ec);
+      return;
+    }
+  }
+  fs::rename(tmp, dst, ec);
+  if (ec) fs::remove(tmp, ec);
+}
+
+}  // namespace recoat

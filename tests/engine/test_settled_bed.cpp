@@ -1,0 +1,115 @@
+// The settled-bed cache (recoating.hpp): which spec fields the key holds, and that a run that
+// reuses a bed equals a run that settles it itself, bit for bit.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "recoat/recoating.hpp"
+
+namespace recoat {
+namespace {
+
+class MemoryStore : public SettledBedStore {
+ public:
+  std::optional<SettledBed> load(const std::string& key) override {
+    ++loads;
+    auto it = beds.find(key);
+    if (it == beds.end()) return std::nullopt;
+    return it->second;
+  }
+  void save(const std::string& key, const SettledBed& bed) override { beds[key] = bed, ++saves; }
+  std::map<std::string, SettledBed> beds;
+  int loads = 0, saves = 0;
+};
+
+RecoatingSpec small_bed() {
+  RecoatingSpec s;
+  s.bed_length = 0.6e-3;
+  s.reservoir_length = 0.6e-3;
+  s.bed_width = 0.2e-3;
+  s.nominal_thickness = 100e-6;
+  s.overflow_length = 0.3e-3;
+  s.particles = 500;
+  s.window_x0 = 0.1e-3;
+  s.window_x1 = 0.5e-3;
+  s.options.threads = 1;
+  return s;
+}
+
+TEST(SettledBed, KeyHoldsWhatTheFirstSettleDependsOnAndNothingElse) {
+  const RecoatingSpec base = small_bed();
+  const std::string k = settling_key(base);
+  auto key_with = [&](auto change) {
+    RecoatingSpec s = base;
+    change(s);
+    return settling_key(s);
+  };
+  // After the first settle only: the same bed.
+  EXPECT_EQ(k, key_with([](RecoatingSpec& s) { s.blade_speed = 0.05; }));
+  EXPECT_EQ(k, key_with([](RecoatingSpec& s) { s.nominal_thickness = 150e-6; }));
+  EXPECT_EQ(k, key_with([](RecoatingSpec& s) { s.dose = 1e-4; }));
+  EXPECT_EQ(k, key_with([](RecoatingSpec& s) { s.bed_length = 1e-3; }));
+  EXPECT_EQ(k, key_with([](RecoatingSpec& s) { s.blade_gap = 20e-6; }));
+  EXPECT_EQ(k, key_with([](RecoatingSpec& s) { s.particle_blade = ContactLaw{}; }));
+  // The settle itself: another bed.
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.seed = 2; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.particles = 501; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.particle_particle.adhesion.surface_energy = 2e-4; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.particle_particle.tangential.friction = 0.3; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.particle_substrate = ContactLaw{}; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.reservoir_length = 0.7e-3; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.size_distribution.median_diameter = 30e-6; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.options.time_step_factor = 0.1; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.options.threads = 2; }));
+  EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.settle_speed = 1e-3; }));
+}
+
+TEST(SettledBed, ReusedBedGivesTheRunThatSettlesItself) {
+  MemoryStore store;
+  RecoatingSpec first = small_bed();
+  const RecoatingResult a = run_recoating(first, {}, &store);
+  EXPECT_FALSE(a.settled_bed_reused);
+  ASSERT_EQ(store.saves, 1);
+
+  RecoatingSpec other = small_bed();  // another blade speed: the same reservoir
+  other.blade_speed = 0.02;
+  std::vector<RecoatingStage> seen;
+  const RecoatingResult b = run_recoating(other, [&](const RecoatingStage& st) {
+    seen.push_back(st);
+    return true;
+  }, &store);
+  EXPECT_TRUE(b.settled_bed_reused);
+  EXPECT_EQ(store.saves, 1);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front().name, "settle");  // reported as done at once
+  EXPECT_EQ(seen.front().fraction, 1.0);
+
+  const RecoatingResult c = run_recoating(other);  // no store: settles itself
+  EXPECT_FALSE(c.settled_bed_reused);
+  EXPECT_EQ(b.steps, c.steps);
+  EXPECT_EQ(b.simulated_time, c.simulated_time);
+  EXPECT_EQ(b.reservoir_packing_fraction, c.reservoir_packing_fraction);
+  EXPECT_EQ(b.metrics.packing_fraction.value, c.metrics.packing_fraction.value);
+  EXPECT_EQ(b.metrics.surface_profile.value, c.metrics.surface_profile.value);
+  EXPECT_EQ(b.particles_overflow, c.particles_overflow);
+  ASSERT_EQ(b.snapshots.size(), c.snapshots.size());
+  EXPECT_EQ(b.snapshots[0].particles.position, c.snapshots[0].particles.position);
+  // The blade speed mattered after the settle: the two speeds' runs differ.
+  EXPECT_NE(a.metrics.packing_fraction.value, b.metrics.packing_fraction.value);
+  EXPECT_EQ(a.reservoir_packing_fraction, b.reservoir_packing_fraction);
+}
+
+TEST(SettledBed, ABedOfAnotherParticleCountIsNotUsed) {
+  MemoryStore store;
+  RecoatingSpec s = small_bed();
+  SettledBed wrong;
+  wrong.particles_placed = 3;  // as if a foreign entry sat under this key
+  store.beds[settling_key(s)] = wrong;
+  const RecoatingResult r = run_recoating(s, {}, &store);
+  EXPECT_FALSE(r.settled_bed_reused);
+  EXPECT_EQ(r.particles_total, 500u);
+  EXPECT_EQ(store.beds[settling_key(s)].particles_placed, 500u);  // replaced by the computed bed
+}
+
+}  // namespace
+}  // namespace recoat
