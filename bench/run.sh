@@ -2,9 +2,10 @@
 # bench/run.sh [quick|full]: throughput, recoat against LAMMPS, error against run time, stability
 # under stress. Writes bench/results/<mode>/*.json|csv|png and prints bench/results/<mode>/summary.md.
 #   quick (~15 min on 2 cores): settle 5,000 particles; the quick recoating scene for throughput;
-#         LAMMPS on 5,000 x 5,000 steps; errors and stress on tests/server/tiny.json.
+#         LAMMPS on 5,000 x 5,000 steps (settle, then spread that bed); errors and stress on
+#         tests/server/tiny.json.
 #   full  (~1.5 h): settle 5,000 and 20,000 x 20,000 steps; quick and paper-reference scenes;
-#         LAMMPS on 20,000 x 20,000; errors on the quick scene for seeds 1, 2, 3.
+#         LAMMPS on 20,000 x 20,000 (settle, then spread); errors on the quick scene for seeds 1, 2, 3.
 # Timed runs are never part of the test suite; this machine's timings drift by +-30 %.
 set -euo pipefail
 mode="${1:-quick}"
@@ -49,9 +50,9 @@ done
 rm -f "$out/throughput-spread.csv.tmp"
 
 if command -v lmp > /dev/null; then
-  echo "== recoat against LAMMPS (settling, gamma 0)"
+  echo "== recoat against LAMMPS (settling, then spreading that bed; gamma 0)"
   if [ "$mode" = full ]; then ln=20000; ls=20000; else ln=5000; ls=5000; fi
-  $py bench/lammps_compare.py $bench "$out/lammps.json" --particles $ln --steps $ls
+  $py bench/lammps_compare.py $bench "$out/lammps.json" --particles $ln --steps $ls --repeat 3
 fi
 
 echo "== error against run time"

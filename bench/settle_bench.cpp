@@ -7,7 +7,7 @@
 //   settle_bench [--particles 5000,20000] [--threads 1,2] [--steps 4000] [--gamma 0,1e-4] [--skin m]
 //                [--warmup STEPS] [--repeat R] [--sleep 0|1] [--sort 0|1] [--cutoff 0|1]
 //                [--slip 4c|cs] [--write-lammps DATA_FILE] [--write-final CSV]
-//                [--spread SETTLED_CSV [--blade-gap m] [--blade-speed m/s]]
+//                [--spread SETTLED_CSV [--blade-gap m] [--blade-speed m/s]] [--adhesion-kernel 0|1]
 // --sleep switches sleeping particles on, --sort 0 the cell-order re-sort off, --cutoff 0 the
 // normal tension cut-off off and --slip cs the Cundall-Strack slip rule on (as in LAMMPS'
 // hooke + linear_history); --write-lammps writes the initial particles as a LAMMPS data file
@@ -17,6 +17,8 @@
 // --warmup runs that many steps untimed first (e.g. to time the settled bed only); --repeat times
 // R blocks of --steps and reports the fastest and the median block (this machine is noisy).
 // phase_seconds splits the timed blocks' wall time by part of the step (Simulation::phase_times).
+// --adhesion-kernel 1 runs the adhesion code at gamma = 0 too (it adds zero): what compiling it
+// out saves (SimulationOptions::skip_inactive_adhesion).
 // --spread CSV (a bed written by --write-final, same --particles) times spreading instead: a
 // blade box spanning y, lower edge --blade-gap (60 um) above the substrate, crosses the bed
 // along x at --blade-speed (0.01 m/s); gamma 0; --write-lammps then writes that scene.
@@ -143,7 +145,7 @@ int main(int argc, char** argv) {
   double skin = 0.0;
   std::uint64_t warmup = 0;
   int repeat = 1;
-  bool sleep = false, sort = true;
+  bool sleep = false, sort = true, adhesion_kernel = false;
   Toggles tg;
   std::string lammps_file, final_file, spread_file;
   Blade blade;
@@ -158,6 +160,7 @@ int main(int argc, char** argv) {
     else if (k == "--repeat") repeat = std::stoi(v);
     else if (k == "--sleep") sleep = v == "1";
     else if (k == "--sort") sort = v != "0";
+    else if (k == "--adhesion-kernel") adhesion_kernel = v == "1";
     else if (k == "--cutoff") tg.cutoff = v != "0";
     else if (k == "--slip") tg.slip = v == "cs" ? recoat::SlipHistory::always_increment : recoat::SlipHistory::skip_after_slip;
     else if (k == "--write-lammps") lammps_file = v;
@@ -177,6 +180,7 @@ int main(int argc, char** argv) {
         o.skin = skin;
         o.sleep.enabled = sleep;
         o.sort_particles = sort;
+        o.skip_inactive_adhesion = !adhesion_kernel;
         if (!spread_file.empty() && gamma != 0.0) {
           std::fprintf(stderr, "--spread: gamma 0 only (the settled bed file is non-adhesive)\n");
           return 2;
@@ -215,14 +219,15 @@ int main(int argc, char** argv) {
                     "\"particle_steps_per_second\": %.4g, \"ns_per_particle_step\": %.2f, "
                     "\"ns_per_particle_step_median\": %.2f, \"neighbor_rebuilds\": %llu, \"coordination_number\": %.3f, \"pairs_per_particle\": %.2f, "
                     "\"peak_relative_overlap\": %.4f, \"sleep\": %s, \"sort\": %s, \"tension_cutoff\": %s, \"slip\": \"%s\", "
-                    "\"asleep\": %llu, \"bed_height\": %.6g, \"bed_packing_fraction\": %.5f, "
+                    "\"adhesion_kernel\": %s, \"asleep\": %llu, \"bed_height\": %.6g, \"bed_packing_fraction\": %.5f, "
                     "\"phase_seconds\": {\"integrate\": %.3f, \"neighbor_build\": %.3f, \"forces\": %.3f, \"checks\": %.3f}}",
                     first ? "" : ",\n", spread_file.empty() ? "settle" : "spread", sim.particle_count(), gamma, t, static_cast<unsigned long long>(warmup),
                     static_cast<unsigned long long>(steps), repeat, sim.time_step(), wall, ps / wall, 1e9 * wall / ps,
                     1e9 * median / ps, static_cast<unsigned long long>(d.neighbor_rebuilds), d.coordination_number,
                     double(sim.neighbor_pairs().size()) / double(sim.particle_count()),
                     d.peak_relative_overlap, sleep ? "true" : "false", sort ? "true" : "false", tg.cutoff ? "true" : "false",
-                    tg.slip == recoat::SlipHistory::always_increment ? "cs" : "4c", static_cast<unsigned long long>(d.asleep),
+                    tg.slip == recoat::SlipHistory::always_increment ? "cs" : "4c",
+                    adhesion_kernel || gamma > 0 ? "true" : "false", static_cast<unsigned long long>(d.asleep),
                     bed.height, bed.packing_fraction, ph1.integrate - ph0.integrate,
                     ph1.neighbor_build - ph0.neighbor_build, ph1.forces - ph0.forces, ph1.checks - ph0.checks);
         std::fflush(stdout);

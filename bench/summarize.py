@@ -85,6 +85,24 @@ def main():
             print(f"| LAMMPS | {r['ranks']} | {r['wall_time']:.1f} | {r['ns_per_particle_step']:.0f} | {r['bed_height']*1e6:.2f} | {r['bed_packing_fraction']:.4f} |")
         print(f"\nLAMMPS wall time / recoat wall time: {l['speedup_1']:.2f} (1), {l['speedup_2']:.2f} (2). "
               f"Bed height differs by {100*l['bed_height_rel_diff']:.2f} %, packing fraction by {l['packing_fraction_diff']:+.4f}.")
+        sp = l.get("spread")
+        if sp:
+            print(f"\n## recoat against LAMMPS: {sp['scene']} (blade as a moving block region)\n")
+            print("| code | threads / ranks | wall time [s] | ns/particle-step | layer left behind [um] | particles in the strip |")
+            print("|---|---|---|---|---|---|")
+            for code, key in (("recoat", "threads"), ("LAMMPS", "ranks")):
+                for r in sp["recoat" if code == "recoat" else "lammps"]:
+                    print(f"| {code} | {r[key]} | {r['wall_time']:.1f} | {r['ns_per_particle_step']:.0f} | "
+                          f"{r['layer_thickness']*1e6:.2f} | {r['layer_particles']} |")
+            print(f"\nLAMMPS wall time / recoat wall time: {sp['speedup_1']:.2f} (1), {sp['speedup_2']:.2f} (2). "
+                  f"The layer the blade leaves behind (particle volume per unit area, x = {sp['strip'][0]*1e3:.3f}.."
+                  f"{sp['strip'][1]*1e3:.3f} mm) differs by "
+                  + (f"{100*sp['layer_thickness_rel_diff']:.1f} %." if sp['layer_thickness_rel_diff'] is not None else "(no strip: too little travel)."))
+        for part, runs in (("settle", l["recoat"] + l["lammps"]), ("spread", (sp or {}).get("recoat", []) + (sp or {}).get("lammps", []))):
+            if runs and "wall_times" in runs[0] and len(runs[0]["wall_times"]) > 1:
+                print(f"\n{part}: fastest of {len(runs[0]['wall_times'])} round-robin runs each; all wall times [s]: "
+                      + "; ".join(f"{r.get('code', 'recoat')} {r.get('threads', r.get('ranks'))}: "
+                                  + ", ".join(f"{w:.1f}" for w in r["wall_times"]) for r in runs))
     e = load("error/error-summary.json")
     if e:
         print("\n" + error_table(e))

@@ -35,6 +35,10 @@ Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(
   field.threads = threads;
   field.pair_law = detail::ResolvedLaw(scene.interactions[0]);
   for (const auto& w : scene.walls) field.wall_laws.emplace_back(scene.interactions[w.interaction]);
+  if (!opt.skip_inactive_adhesion) {
+    field.pair_law.adhesion_kernel = true;
+    for (auto& l : field.wall_laws) l.adhesion_kernel = true;
+  }
 
   const std::size_t n = scene.particles.size();
   p.x.resize(n); p.v.resize(n); p.w.resize(n);

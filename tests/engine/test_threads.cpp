@@ -7,12 +7,12 @@
 namespace recoat::test {
 namespace {
 
-ParticleSnapshot settle(int threads, std::uint64_t steps) {
+ParticleSnapshot settle(int threads, std::uint64_t steps, double gamma = 1e-4, bool skip_inactive_adhesion = true) {
   Scene s;
   s.domain = periodic_box(250e-6, true, true, false);
   s.domain.hi.z() = 500e-6;
   ContactLaw law;
-  law.adhesion.surface_energy = 1e-4;
+  law.adhesion.surface_energy = gamma;
   law.rolling.law = RollingLaw::viscous;
   law.rolling.viscous_coefficient = 2e-4;
   s.interactions = {law};
@@ -20,6 +20,7 @@ ParticleSnapshot settle(int threads, std::uint64_t steps) {
   s.particles = random_gas(s.domain, 400, 10e-6, 22e-6, 0.02, 0.0, 21);
   SimulationOptions o;
   o.threads = threads;
+  o.skip_inactive_adhesion = skip_inactive_adhesion;
   Simulation sim(s, o);
   sim.run(steps);
   return sim.snapshot();
@@ -43,6 +44,16 @@ TEST(Threads, OneAndTwoThreadsAgreeWithinRoundOff) {
   double worst = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a.position[i] - b.position[i]).norm());
   EXPECT_LT(worst, 1e-13);
+}
+
+TEST(Threads, CompiledOutAdhesionChangesNothing) {
+  // At gamma = 0 the adhesion kernel adds exactly zero: skipping it must not change a bit.
+  const auto a = settle(2, 1000, 0.0, true), b = settle(2, 1000, 0.0, false);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.position[i], b.position[i]);
+    EXPECT_EQ(a.angular_velocity[i], b.angular_velocity[i]);
+  }
 }
 
 }  // namespace

@@ -106,6 +106,9 @@ struct SimulationOptions {
   // has moved more than half of it (or, for walls, particle plus wall travel exceeds it).
   double skin = 0.0;
   bool sort_particles = true;  // re-order particle storage along the cell grid on rebuild
+  // false runs the adhesion kernel even where surface energy is zero (it then adds exactly zero):
+  // for benchmarks that measure what compiling it out saves.
+  bool skip_inactive_adhesion = true;
   // Stability guards. A run stops with UnstableRun when a relative overlap delta/min(R_i,R_j)
   // exceeds max_relative_overlap, on any NaN/Inf, or when the kinetic energy exceeds
   // kinetic_energy_factor times the energy that could have been supplied (initial energy +

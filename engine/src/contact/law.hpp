@@ -18,6 +18,7 @@ struct ResolvedLaw {
   RollingLaw rolling_law = RollingLaw::none;
   RollingParams rolling;
   AdhesionLaw adhesion;
+  bool adhesion_kernel = false;  // run the adhesion code (active, or forced for benchmarks)
 
   ResolvedLaw() = default;
   explicit ResolvedLaw(const ContactLaw& c)
@@ -29,6 +30,7 @@ struct ResolvedLaw {
     rolling.always_increment = tangential.always_increment;
     if (rolling_law == RollingLaw::viscous && rolling.eta <= 0.0) rolling_law = RollingLaw::none;
     if (rolling_law == RollingLaw::spring && rolling.mu <= 0.0) rolling_law = RollingLaw::none;
+    adhesion_kernel = adhesion.active();
   }
   // Distance beyond contact at which the law still acts (the adhesion cut-off g*).
   double reach() const { return adhesion.active() ? adhesion.reach() : 0.0; }
@@ -40,7 +42,7 @@ struct ResolvedLaw {
 template <class F>
 void dispatch(const ResolvedLaw& law, F&& f) {
   auto with_adhesion = [&]<bool T, RollingLaw R>() {
-    if (law.adhesion.active())
+    if (law.adhesion_kernel)
       f.template operator()<T, R, true>();
     else
       f.template operator()<T, R, false>();
