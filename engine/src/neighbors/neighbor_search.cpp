@@ -85,8 +85,9 @@ int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const Peri
           }
           code += (s + 1) * mul;
         }
+        if (!ok) continue;  // past a non-periodic face
         const int cell = linear(q);
-        if (ok && (!forward_only || cell >= ci))
+        if (!forward_only || cell >= ci)
           e[m++] = {cell, per_cell_image ? static_cast<std::uint8_t>(code) : kImagePerPair};
       }
   std::sort(e, e + m, [](const Entry& a, const Entry& b) { return a.cell < b.cell; });
