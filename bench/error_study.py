@@ -61,6 +61,57 @@ def run(recoat, spec, name, seed, threads, out):
     return row
 
 
+def summarize_runs(rows, names, seeds, scene, threads):
+    """Per variant: run time, per-seed errors and the bias (systematic error) against the reference.
+
+    The noise floor is the seed-to-seed std of the references. A chaotic run changed at all is a
+    new realization, so its per-seed error |variant - reference| is about 2/sqrt(pi) = 1.13 times
+    the floor even for an exact method; what a method gets wrong is its bias, the mean over seeds
+    of the paired differences, with standard error std(differences)/sqrt(seeds). The criterion:
+    |bias| below the floor for all four quantities. The pooled floor (every variant's spread about
+    its own seed mean) shows how well the floor itself is known.
+    """
+    ref = {r["seed"]: r for r in rows if r["variant"] == "reference (0.05)" and r["exit"] == 0}
+    keys = [k for k, _, _ in METRICS]
+    noise = {k: statistics.stdev([ref[s][k] for s in ref]) if len(ref) > 1 else float("nan") for k in keys}
+    pooled = {}
+    for k in keys:
+        ss, dof = 0.0, 0
+        for name in names:
+            vals = [r[k] for r in rows if r["variant"] == name and r["exit"] == 0]
+            if len(vals) > 1:
+                m = statistics.mean(vals)
+                ss += sum((x - m) ** 2 for x in vals)
+                dof += len(vals) - 1
+        pooled[k] = (ss / dof) ** 0.5 if dof else float("nan")
+    summary = {"scene": scene, "seeds": seeds, "threads": threads, "noise_floor": noise,
+               "noise_floor_pooled": pooled, "variants": []}
+    for name in names:
+        mine = [r for r in rows if r["variant"] == name and r["exit"] == 0 and r["seed"] in ref]
+        failed = sum(1 for r in rows if r["variant"] == name and r["exit"] != 0)
+        if not mine:
+            summary["variants"].append({"variant": name, "completed": 0, "failed": failed})
+            continue
+        v = {"variant": name, "completed": len(mine), "failed": failed,
+             "wall_time": statistics.mean(r["wall_time"] for r in mine),
+             "lost": sum(int(float(r.get("lost", 0))) for r in mine)}
+        for k in keys:
+            d = [r[k] - ref[r["seed"]][k] for r in mine]
+            v[f"error_{k}"] = statistics.mean(abs(x) for x in d)
+            v[f"error_{k}_over_noise"] = v[f"error_{k}"] / noise[k] if noise[k] > 0 else float("nan")
+            v[f"bias_{k}"] = statistics.mean(d)
+            v[f"bias_{k}_se"] = statistics.stdev(d) / len(d) ** 0.5 if len(d) > 1 else float("nan")
+            v[f"bias_{k}_over_floor"] = abs(v[f"bias_{k}"]) / noise[k] if noise[k] > 0 else float("nan")
+        v["worst_error_over_noise"] = max(v[f"error_{k}_over_noise"] for k in keys)
+        worst = max(keys, key=lambda k: v[f"bias_{k}_over_floor"])
+        v["worst_bias_quantity"] = worst
+        v["worst_bias_over_floor"] = v[f"bias_{worst}_over_floor"]
+        v["worst_bias_over_floor_2se"] = 2 * v[f"bias_{worst}_se"] / noise[worst] if noise[worst] > 0 else float("nan")
+        v["bias_below_floor"] = all(v[f"bias_{k}_over_floor"] < 1 for k in keys)
+        summary["variants"].append(v)
+    return summary
+
+
 def main():
     global OUTDIR
     ap = argparse.ArgumentParser()
@@ -99,26 +150,7 @@ def main():
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k, "") for k in keys})
-    ref = {r["seed"]: r for r in rows if r["variant"] == "reference (0.05)" and r["exit"] == 0}
-    noise = {k: statistics.stdev([ref[s][k] for s in ref]) if len(ref) > 1 else float("nan") for k, _, _ in METRICS}
-    summary = {"scene": spec.get("name", a.spec), "seeds": seeds, "threads": a.threads, "noise_floor": noise, "variants": []}
-    for name in names:
-        mine = [r for r in rows if r["variant"] == name and r["exit"] == 0 and r["seed"] in ref]
-        if not mine:
-            summary["variants"].append({"variant": name, "completed": 0})
-            continue
-        v = {"variant": name, "completed": len(mine), "wall_time": statistics.mean(r["wall_time"] for r in mine)}
-        for k, _, _ in METRICS:
-            v[f"error_{k}"] = statistics.mean(abs(r[k] - ref[r["seed"]][k]) for r in mine)
-            v[f"error_{k}_over_noise"] = v[f"error_{k}"] / noise[k] if noise[k] > 0 else float("nan")
-        v["worst_error_over_noise"] = max(v[f"error_{k}_over_noise"] for k, _, _ in METRICS)
-        # The chaotic dynamics make any change a new realization, so the per-seed error is about
-        # sqrt(2) x the noise floor even for an exact method; a bias shows in the seed means.
-        for k, _, _ in METRICS:
-            v[f"bias_{k}"] = statistics.mean(r[k] for r in mine) - statistics.mean(ref[r["seed"]][k] for r in mine)
-        v["worst_bias_over_noise_of_mean"] = max(abs(v[f"bias_{k}"]) / (noise[k] / len(mine) ** 0.5)
-                                                 for k, _, _ in METRICS if noise[k] > 0)
-        summary["variants"].append(v)
+    summary = summarize_runs(rows, names, seeds, spec.get("name", a.spec), a.threads)
     json.dump(summary, open(os.path.join(OUTDIR, "error-summary.json"), "w"), indent=2)
     print(summarize.error_table(summary))
     try:
@@ -126,16 +158,17 @@ def main():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, ax = plt.subplots(figsize=(7, 4.5))
-        for v in summary["variants"]:
-            if v.get("completed") and v["variant"] != "reference (0.05)":
-                ax.scatter(v["wall_time"], v["worst_error_over_noise"], s=40)
-                ax.annotate(v["variant"], (v["wall_time"], v["worst_error_over_noise"]), fontsize=8,
-                            xytext=(4, 4), textcoords="offset points")
+        shown = [v for v in summary["variants"] if v.get("completed") and v["variant"] != "reference (0.05)"]
+        for k, v in enumerate(sorted(shown, key=lambda v: v["wall_time"])):
+            y, e = v["worst_bias_over_floor"], v["worst_bias_over_floor_2se"]
+            ax.errorbar(v["wall_time"], y, yerr=[[min(e, y)], [e]], fmt="o", ms=6, capsize=3)  # |bias| >= 0
+            ax.annotate(v["variant"], (v["wall_time"], y), fontsize=8, xytext=[(5, -12), (5, 10), (5, 22)][k % 3],
+                        textcoords="offset points")
         ax.axhline(1.0, color="grey", ls="--", lw=1)
         ax.text(ax.get_xlim()[0], 1.02, "seed-to-seed noise floor", fontsize=8, color="grey")
         ax.set_xlabel("run time [s] (mean over seeds)")
-        ax.set_ylabel("worst error / noise floor (Phi_t, z_int mean and std)")
-        ax.set_title(f"Error against run time: {summary['scene']}, seeds {a.seeds}")
+        ax.set_ylabel("worst |bias| / noise floor (Phi_t, z_int mean, std)\nbars: 2 standard errors")
+        ax.set_title(f"Error against run time: {summary['scene']} scene, seeds {','.join(map(str, summary['seeds']))}")
         fig.tight_layout()
         fig.savefig(os.path.join(OUTDIR, "error-pareto.png"), dpi=110)
     except ImportError:

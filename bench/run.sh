@@ -4,8 +4,9 @@
 #   quick (~15 min on 2 cores): settle 5,000 particles; the quick recoating scene for throughput;
 #         LAMMPS on 5,000 x 5,000 steps (settle, then spread that bed); errors and stress on
 #         tests/server/tiny.json.
-#   full  (~1.5 h): settle 5,000 and 20,000 x 20,000 steps; quick and paper-reference scenes;
-#         LAMMPS on 20,000 x 20,000 (settle, then spread); errors on the quick scene for seeds 1, 2, 3.
+#   full  (~2.5 h): settle 5,000 and 20,000 x 20,000 steps; quick and paper-reference scenes;
+#         LAMMPS on 20,000 x 20,000 (settle, then spread); errors on the quick scene for seeds 1-8
+#         (three seeds could not pin the noise floor down: bench/README.md).
 # Timed runs are never part of the test suite; this machine's timings drift by +-30 %.
 set -euo pipefail
 mode="${1:-quick}"
@@ -56,8 +57,8 @@ if command -v lmp > /dev/null; then
 fi
 
 echo "== error against run time"
-if [ "$mode" = full ]; then espec=examples/quick.json; else espec=tests/server/tiny.json; fi
-$py bench/error_study.py $recoat $espec "$out/error" --seeds 1,2,3 --threads 2
+if [ "$mode" = full ]; then espec=examples/quick.json; eseeds=1,2,3,4,5,6,7,8; else espec=tests/server/tiny.json; eseeds=1,2,3; fi
+$py bench/error_study.py $recoat $espec "$out/error" --seeds $eseeds --threads 2
 
 echo "== stability under stress"
 $py bench/stress.py $recoat tests/server/tiny.json "$out/stress" --threads 2

@@ -13,21 +13,34 @@ def error_table(e):
     out = []
     out.append(f"\n## Error against run time: {e['scene']}, seeds {e['seeds']}, {e['threads']} threads\n")
     n = e["noise_floor"]
-    out.append("Errors are the mean over seeds of |variant - reference| for the same seed; worst err / noise")
-    out.append("divides each by the seed-to-seed std of the references. A chaotic run changed at all is a new")
-    out.append("realization, so an exact method scores about 1.4 there; a systematic bias shows in the last")
-    out.append("column, the seed-mean difference over the noise of a mean of that many seeds.\n")
-    out.append("| variant | runs | run time [s] | err Phi mean | err Phi std | err z mean [um] | err z std [um] | worst err / noise | worst bias / noise of mean |")
-    out.append("|---|---|---|---|---|---|---|---|---|")
+    pooled = e.get("noise_floor_pooled")
+    out.append("Bias: the mean over seeds of (variant - reference) for the same seed, +- its standard error;")
+    out.append("the noise floor is the seed-to-seed std of the references. The criterion is |bias| below the")
+    out.append("floor for all four quantities (worst |bias| / floor < 1). The per-seed error mean|variant -")
+    out.append("reference| also holds the realization noise (a chaotic run changed at all is a new")
+    out.append("realization): about 2/sqrt(pi) = 1.13 x the floor for an exact method.\n")
+    out.append("| variant | runs | run time [s] | bias Phi mean | bias Phi std | bias z mean [um] | bias z std [um] | worst abs(bias) / floor | worst per-seed err / floor | lost |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
+
+    def b(v, k, scale=1.0, digits=4):
+        se = v.get(f"bias_{k}_se", float("nan"))
+        return f"{v[f'bias_{k}']*scale:+.{digits}f} +- {se*scale:.{digits}f}"
+
     for v in e["variants"]:
         if not v.get("completed"):
-            out.append(f"| {v['variant']} | 0 | failed | | | | | | |")
+            out.append(f"| {v['variant']} | 0 ({v.get('failed', '?')} failed) | failed | | | | | | | |")
             continue
-        out.append(f"| {v['variant']} | {v['completed']} | {v['wall_time']:.1f} | {v['error_phi_mean']:.4f} | {v['error_phi_std']:.4f} | "
-              f"{v['error_z_mean']*1e6:.2f} | {v['error_z_std']*1e6:.2f} | {v['worst_error_over_noise']:.2f} | "
-              f"{v.get('worst_bias_over_noise_of_mean', float('nan')):.2f} |")
-    out.append(f"| noise floor (seed-to-seed std) | | | {n['phi_mean']:.4f} | {n['phi_std']:.4f} | {n['z_mean']*1e6:.2f} | {n['z_std']*1e6:.2f} | 1 | 1 |")
-    out.append("\nPlot: error/error-pareto.png.")
+        runs = f"{v['completed']}" + (f" ({v['failed']} failed)" if v.get("failed") else "")
+        worst = v.get("worst_bias_over_floor", v.get("worst_bias_over_noise_of_mean", float("nan")))
+        out.append(f"| {v['variant']} | {runs} | {v['wall_time']:.1f} | {b(v, 'phi_mean')} | {b(v, 'phi_std')} | "
+                   f"{b(v, 'z_mean', 1e6, 2)} | {b(v, 'z_std', 1e6, 2)} | {worst:.2f} ({v.get('worst_bias_quantity', '?')}) | "
+                   f"{v['worst_error_over_noise']:.2f} | {v.get('lost', '')} |")
+    out.append(f"| noise floor (seed-to-seed std of the references) | | | {n['phi_mean']:.4f} | {n['phi_std']:.4f} | "
+               f"{n['z_mean']*1e6:.2f} | {n['z_std']*1e6:.2f} | 1 | 1.13 | |")
+    if pooled:
+        out.append(f"| pooled floor (every variant about its own mean) | | | {pooled['phi_mean']:.4f} | {pooled['phi_std']:.4f} | "
+                   f"{pooled['z_mean']*1e6:.2f} | {pooled['z_std']*1e6:.2f} | | | |")
+    out.append("\nPlot: error/error-pareto.png (worst |bias| / floor against run time).")
     return "\n".join(out)
 
 

@@ -376,6 +376,16 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
     out.reservoir_packing_fraction = h > 0 ? v / ((hi - lo).prod()) : 0.0;
     // Dose: bring the powder top to the bed edges, then 1.5 layers' worth (reservoir area scaled).
     const double dose = s.dose > 0 ? s.dose : -top + 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
+    // A piston lifted past the bed edges means the reservoir holds less powder than the dose:
+    // the blade (walls do not collide) then sweeps the whole reservoir, a different process.
+    const double piston_above_edges = l.piston_top + std::max(dose, 0.0);
+    if (piston_above_edges > 0) {
+      std::ostringstream w;
+      w << "dose: the piston top rises " << 1e6 * piston_above_edges
+        << " um above the bed edges (blade gap " << 1e6 * s.blade_gap
+        << " um): the reservoir holds less powder than the dose, the blade sweeps all of it; add particles or lower process.dose";
+      out.warnings.push_back(w.str());
+    }
     move_wall("dose", kPiston, Vec3(0, 0, s.piston_speed), std::max(dose, 0.0));
   }
   settle("settle_dose");

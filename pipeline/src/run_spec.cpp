@@ -87,12 +87,13 @@ RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, 
 }
 
 RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
-                              const RunProgressFn& progress, const fs::path& settled_beds) {
+                              const RunProgressFn& progress, const fs::path& settled_beds,
+                              std::uintmax_t settled_beds_max_bytes) {
   RecoatingSpec spec = parse_recoating_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
   std::optional<SettledBedFolder> cache;
-  if (!settled_beds.empty()) cache.emplace(settled_beds);
+  if (!settled_beds.empty()) cache.emplace(settled_beds, settled_beds_max_bytes);
   const RecoatingResult r = run_recoating(
       spec,
       [&](const RecoatingStage& s) {
@@ -144,11 +145,12 @@ SpecPlan plan_spec(const nlohmann::json& doc) {
 }
 
 RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
-                    const RunProgressFn& progress, const fs::path& settled_beds) {
+                    const RunProgressFn& progress, const fs::path& settled_beds,
+                    std::uintmax_t settled_beds_max_bytes) {
   const std::string kind = spec_kind(doc);
   if (kind == "custom") return run_custom_kind(doc, text, out, threads, progress);
   if (kind == "packing") return run_packing_kind(doc, text, out, threads, progress);
-  return run_recoating_kind(doc, text, out, threads, progress, settled_beds);
+  return run_recoating_kind(doc, text, out, threads, progress, settled_beds, settled_beds_max_bytes);
 }
 
 void write_file_atomically(const fs::path& dir, const std::string& name, const std::string& content) {

@@ -1,11 +1,13 @@
 #include "recoat/settled_bed_folder.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <type_traits>
+#include <vector>
 #include <unistd.h>
 
 #include "recoat/sha256.hpp"
@@ -85,7 +87,7 @@ struct Reader {
 };
 }  // namespace
 
-SettledBedFolder::SettledBedFolder(fs::path dir) : dir_(std::move(dir)) {}
+SettledBedFolder::SettledBedFolder(fs::path dir, std::uintmax_t max_bytes) : dir_(std::move(dir)), max_bytes_(max_bytes) {}
 
 fs::path SettledBedFolder::file_for(const std::string& key) const { return dir_ / (sha256_hex(key) + ".bed"); }
 
@@ -119,6 +121,8 @@ std::optional<SettledBed> SettledBedFolder::load(const std::string& key) {
   p.force = r.array<Vec3>(n);
   p.torque = r.array<Vec3>(n);
   if (!r.ok || bytes.compare(r.at, std::string::npos, kEnd) != 0) return std::nullopt;
+  std::error_code ec;  // a use: the bed moves to the back of the eviction order
+  fs::last_write_time(file_for(key), fs::file_time_type::clock::now(), ec);
   return bed;
 }
 
@@ -159,7 +163,38 @@ void SettledBedFolder::save(const std::string& key, const SettledBed& bed) {
     }
   }
   fs::rename(tmp, dst, ec);
-  if (ec) fs::remove(tmp, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    return;
+  }
+  evict_beyond_limit(dst);
+}
+
+void SettledBedFolder::evict_beyond_limit(const fs::path& keep) {
+  struct Entry {
+    fs::file_time_type used;
+    fs::path path;
+    std::uintmax_t bytes;
+  };
+  std::vector<Entry> beds;
+  std::uintmax_t total = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() != ".bed") continue;
+    std::error_code e1, e2;
+    const auto bytes = it->file_size(e1);
+    const auto used = it->last_write_time(e2);
+    if (e1 || e2) continue;  // deleted meanwhile by another process
+    total += bytes;
+    if (it->path() != keep) beds.push_back({used, it->path(), bytes});
+  }
+  std::sort(beds.begin(), beds.end(), [](const Entry& a, const Entry& b) {
+    return a.used != b.used ? a.used < b.used : a.path < b.path;
+  });
+  for (const Entry& e : beds) {
+    if (total <= max_bytes_) break;
+    if (fs::remove(e.path, ec)) total -= e.bytes;
+  }
 }
 
 }  // namespace recoat

@@ -288,7 +288,7 @@ void JobService::run_job(JobRecord job) {
             last_save = std::chrono::steady_clock::now();
           }
           return !r->cancel;
-        }, config_.data_dir / "settled-beds");
+        }, config_.data_dir / "settled-beds", config_.settled_beds_max_bytes);
     job.files = manifest_of(partial).dump();
     fs::remove_all(folder, ec);
     fs::rename(partial, folder);

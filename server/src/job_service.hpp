@@ -12,6 +12,7 @@
 // cannot crash it forever. A graceful stop (SIGINT/SIGTERM) interrupts running jobs the same way.
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <filesystem>
 #include <map>
@@ -35,6 +36,7 @@ struct ServiceConfig {
   std::size_t max_particles = 100000;
   double max_simulated_time = 5.0;   // [s] upper bound of a job's simulated time
   int max_attempts = 3;
+  std::uintmax_t settled_beds_max_bytes = std::uintmax_t(1) << 30;  // cache DATA/settled-beds/
 };
 
 // Why a submission or request was refused; the HTTP layer maps `kind` to a status.

@@ -29,6 +29,8 @@ const char* kUsage =
     "  --max-simulated-time S   longest simulated time accepted [s] (default 5)\n"
     "  --max-body-bytes N       largest request body (default 1048576)\n"
     "  --max-attempts N         runs of a job cut short by restarts before it fails (default 3)\n"
+    "  --max-cache-mb N         settled-bed cache DATA/settled-beds, least recently used beds\n"
+    "                           evicted beyond N MiB (default 1024)\n"
     "  --token TOKEN            require 'Authorization: Bearer TOKEN' (or env RECOAT_TOKEN)\n"
     "With more engine threads than cores in total, set OMP_WAIT_POLICY=PASSIVE.\n";
 
@@ -79,6 +81,8 @@ int main(int argc, char** argv) {
       else if (k == "--max-simulated-time") service.max_simulated_time = real(k, v, 0, 1e6);
       else if (k == "--max-body-bytes") http.max_body_bytes = static_cast<std::size_t>(integer(k, v, 1024, 1LL << 30));
       else if (k == "--max-attempts") service.max_attempts = static_cast<int>(integer(k, v, 1, 100));
+      else if (k == "--max-cache-mb")
+        service.settled_beds_max_bytes = static_cast<std::uintmax_t>(integer(k, v, 1, 1LL << 24)) << 20;
       else if (k == "--token") http.token = v;
       else throw BadOption(k + ": unknown option");
     }

@@ -41,6 +41,7 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   EXPECT_EQ(a.particles_total, 1300u);
   EXPECT_GT(a.particles_in_layer, 100u);
   EXPECT_EQ(a.final_particles.size() + a.particles_overflow, a.particles_total);
+  for (const auto& w : a.warnings) EXPECT_NE(w.rfind("dose:", 0), 0u) << w;  // the reservoir holds the dose
   // Every stage ran to completion, in order.
   std::vector<std::string> finished;
   for (const auto& st : seen)
@@ -61,6 +62,18 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   EXPECT_EQ(b.metrics.packing_fraction.value, m.packing_fraction.value);
   EXPECT_EQ(b.metrics.surface_profile.value, m.surface_profile.value);
   EXPECT_EQ(b.particles_overflow, a.particles_overflow);
+}
+
+// Too few particles for the automatic dose (1.5 layers' volume): the piston rises past the bed
+// edges and the run says so (the blade then sweeps the whole reservoir).
+TEST(Recoating, DoseBeyondThePowderIsReported) {
+  RecoatingSpec spec = small_bed();
+  spec.particles = 400;
+  spec.blade_speed = 0.1;  // a short spread: only the dose matters here
+  const RecoatingResult r = run_recoating(spec);
+  const auto it = std::find_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) { return w.rfind("dose:", 0) == 0; });
+  ASSERT_NE(it, r.warnings.end());
+  EXPECT_NE(it->find("above the bed edges"), std::string::npos) << *it;
 }
 
 TEST(Recoating, BadSpecNamesEachField) {

@@ -2,6 +2,7 @@
 // are misses, never errors.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -83,6 +84,37 @@ TEST(SettledBedFolder, TruncatedOrForeignFilesAreMisses) {
     std::ofstream(file, std::ios::binary | std::ios::app) << "trailing";
   }
   EXPECT_FALSE(store.load("key one").has_value());
+  fs::remove_all(dir);
+}
+
+// The folder keeps at most its byte limit: a save evicts the least recently used other beds,
+// and a hit counts as a use.
+TEST(SettledBedFolder, EvictsLeastRecentlyUsedBeyondItsLimit) {
+  const fs::path dir = temp_dir();
+  const auto one_bed = [&] {
+    SettledBedFolder probe(dir / "probe");
+    probe.save("a", sample_bed());
+    return fs::file_size(probe.file_for("a"));
+  }();
+  SettledBedFolder store(dir / "beds", 2 * one_bed + one_bed / 2);  // room for two
+  store.save("a", sample_bed());
+  store.save("b", sample_bed());
+  // Pin the use order (file times may be coarse): a used long ago, b later.
+  const auto now = fs::file_time_type::clock::now();
+  fs::last_write_time(store.file_for("a"), now - std::chrono::hours(2));
+  fs::last_write_time(store.file_for("b"), now - std::chrono::hours(1));
+  ASSERT_TRUE(store.load("a").has_value());  // a hit: a is now the most recently used
+  store.save("c", sample_bed());
+  EXPECT_TRUE(fs::exists(store.file_for("a")));
+  EXPECT_FALSE(fs::exists(store.file_for("b"))) << "the least recently used bed is evicted";
+  EXPECT_TRUE(fs::exists(store.file_for("c")));
+  // A limit below one bed keeps only the one just saved.
+  SettledBedFolder tiny(dir / "beds", 1);
+  tiny.save("d", sample_bed());
+  std::size_t beds = 0;
+  for (const auto& e : fs::directory_iterator(dir / "beds")) beds += e.path().extension() == ".bed";
+  EXPECT_EQ(beds, 1u);
+  EXPECT_TRUE(tiny.load("d").has_value());
   fs::remove_all(dir);
 }
 

@@ -3,12 +3,15 @@
 // workers do, for every kind (recoating, packing, custom). Files are written under temporary
 // names and renamed at the end, so a folder never holds a half-written file.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "recoat/settled_bed_folder.hpp"
 
 namespace recoat {
 
@@ -44,11 +47,13 @@ struct RunOutcome {
 
 // Runs `doc` (whose source text `text` is stored in the result files) into folder `out`,
 // creating it. threads < 0 keeps the spec's own thread count. A non-empty settled_beds folder
-// is the settled-bed cache of recoating runs (settled_bed_folder.hpp). Throws InvalidScene,
+// is the settled-bed cache of recoating runs (settled_bed_folder.hpp), holding at most
+// settled_beds_max_bytes (least recently used beds are evicted). Throws InvalidScene,
 // UnstableRun, Cancelled, or std::exception for I/O failures.
 RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const std::filesystem::path& out,
                     int threads, const RunProgressFn& progress = {},
-                    const std::filesystem::path& settled_beds = {});
+                    const std::filesystem::path& settled_beds = {},
+                    std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes);
 
 // Writes `content` to dir/name through a temporary file and a rename.
 void write_file_atomically(const std::filesystem::path& dir, const std::string& name, const std::string& content);
