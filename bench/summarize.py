@@ -31,7 +31,7 @@ def error_table(e):
             out.append(f"| {v['variant']} | 0 ({v.get('failed', '?')} failed) | failed | | | | | | | |")
             continue
         runs = f"{v['completed']}" + (f" ({v['failed']} failed)" if v.get("failed") else "")
-        worst = v.get("worst_bias_over_floor", v.get("worst_bias_over_noise_of_mean", float("nan")))
+        worst = v["worst_bias_over_floor"]
         out.append(f"| {v['variant']} | {runs} | {v['wall_time']:.1f} | {b(v, 'phi_mean')} | {b(v, 'phi_std')} | "
                    f"{b(v, 'z_mean', 1e6, 2)} | {b(v, 'z_std', 1e6, 2)} | {worst:.2f} ({v.get('worst_bias_quantity', '?')}) | "
                    f"{v['worst_error_over_noise']:.2f} | {v.get('lost', '')} |")

@@ -25,6 +25,7 @@
 
 #include "job_store.hpp"
 #include "recoat/errors.hpp"
+#include "recoat/settled_bed_folder.hpp"
 
 namespace recoat::server {
 
@@ -36,7 +37,7 @@ struct ServiceConfig {
   std::size_t max_particles = 100000;
   double max_simulated_time = 5.0;   // [s] upper bound of a job's simulated time
   int max_attempts = 3;
-  std::uintmax_t settled_beds_max_bytes = std::uintmax_t(1) << 30;  // cache DATA/settled-beds/
+  std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes;  // DATA/settled-beds/
 };
 
 // Why a submission or request was refused; the HTTP layer maps `kind` to a status.
