@@ -22,12 +22,21 @@ inline void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool w
   }
 }
 
+// Where forces on partners j outside a thread's own range [i0, spill_begin) go: the band past
+// the range (from spill_begin) or the band below it (from low_begin); null when there is none.
+struct SpillBands {
+  Vec3 *f_high = nullptr, *t_high = nullptr;
+  std::size_t spill_begin = 0;
+  Vec3 *f_low = nullptr, *t_low = nullptr;
+  std::size_t low_begin = 0;
+};
+
 // Particle-particle forces for storage indices [i0, i1). Forces on i accumulate locally; those
-// on j go to f/t if j < spill_begin, else to the spill buffers (indexed from spill_begin).
+// on j go to f/t if i0 <= j < spill_begin, else to the spill bands.
 template <bool T, RollingLaw R, bool A>
 void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list, const PeriodicBox& box,
-                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, Vec3* f_spill, Vec3* t_spill,
-                 std::size_t spill_begin, ForceTally& out) {
+                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, const SpillBands& bands,
+                 ForceTally& out) {
   ForceTally tally;  // local: threads' tallies must not share cache lines in the hot loop
   const Vec3* x = p.x.data();
   const Vec3* v = p.v.data();
@@ -36,8 +45,11 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
   const double* inv_r = p.inv_radius.data();
   const std::uint8_t* asleep = p.asleep.data();
   ContactHistory& h = list.history;
-  Vec3* const fs = f_spill ? f_spill - spill_begin : nullptr;  // fs[j] valid for j >= spill_begin
-  Vec3* const ts = t_spill ? t_spill - spill_begin : nullptr;
+  const std::size_t spill_begin = bands.spill_begin, low_begin = bands.low_begin;
+  Vec3* const fs = bands.f_high ? bands.f_high - spill_begin : nullptr;  // fs[j] valid for j >= spill_begin
+  Vec3* const ts = bands.t_high ? bands.t_high - spill_begin : nullptr;
+  Vec3* const fl = bands.f_low ? bands.f_low - low_begin : nullptr;  // fl[j] valid for low_begin <= j < i0
+  Vec3* const tl = bands.t_low ? bands.t_low - low_begin : nullptr;
   for (std::size_t i = i0; i < i1; ++i) {
     const Vec3 xi = x[i];
     const double ri = radius[i];
@@ -46,8 +58,8 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
     for (Index k = list.start[i]; k < list.start[i + 1]; ++k) {
       const Index j = list.j[k];
       if (i_asleep && asleep[j]) continue;  // two sleepers: at rest, history frozen
-      Vec3* const fj = j < spill_begin ? f + j : fs + j;
-      Vec3* const tj = j < spill_begin ? tq + j : ts + j;
+      Vec3* const fj = j < spill_begin ? (j >= i0 ? f : fl) + j : fs + j;
+      Vec3* const tj = j < spill_begin ? (j >= i0 ? tq : tl) + j : ts + j;
       Vec3 d = x[j] - xi;
       if (list.image[k] != PeriodicBox::kNoShift) d += box.shift[list.image[k]];
       const double r2 = d.squaredNorm();
@@ -199,13 +211,23 @@ void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wal
   }
   f_spill.resize(nt);
   t_spill.resize(nt);
+  low_begin.assign(nt, 0);
+  f_low.resize(nt);
+  t_low.resize(nt);
   for (int t = 0; t < nt; ++t) {
-    std::size_t end = first[t + 1];
-    for (std::size_t k = pairs.start[first[t]]; k < pairs.start[first[t + 1]]; ++k)
-      end = std::max<std::size_t>(end, pairs.j[k] + 1);
+    std::size_t end = first[t + 1], low = first[t], low_end = 0;
+    for (std::size_t k = pairs.start[first[t]]; k < pairs.start[first[t + 1]]; ++k) {
+      const std::size_t j = pairs.j[k];
+      end = std::max(end, j + 1);
+      if (j < first[t]) low = std::min(low, j), low_end = std::max(low_end, j + 1);
+    }
+    low_end = std::max(low_end, low);
     spill_end[t] = end;
     f_spill[t].assign(end - first[t + 1], Vec3::Zero());
     t_spill[t].assign(end - first[t + 1], Vec3::Zero());
+    low_begin[t] = low;
+    f_low[t].assign(low_end - low, Vec3::Zero());
+    t_low[t].assign(low_end - low, Vec3::Zero());
   }
 }
 
@@ -227,29 +249,38 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
     ForceTally& tally = tallies[tid];
     if (nt == threads) {
       const std::size_t i0 = first[tid], i1 = first[tid + 1];
-      auto& fs = f_spill[tid];
-      auto& ts = t_spill[tid];
-      std::fill(fs.begin(), fs.end(), Vec3::Zero());
-      std::fill(ts.begin(), ts.end(), Vec3::Zero());
-      // Shifted views: index j >= i1 lands in the spill buffer, j < i1 in p.f directly.
+      for (auto* buf : {&f_spill[tid], &t_spill[tid], &f_low[tid], &t_low[tid]})
+        std::fill(buf->begin(), buf->end(), Vec3::Zero());
+      SpillBands bands;
+      if (!f_spill[tid].empty()) bands.f_high = f_spill[tid].data(), bands.t_high = t_spill[tid].data();
+      if (!f_low[tid].empty()) bands.f_low = f_low[tid].data(), bands.t_low = t_low[tid].data();
+      bands.spill_begin = i1;
+      bands.low_begin = low_begin[tid];
       dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
-        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), fs.data(),
-                             ts.data(), i1, tally);
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), bands, tally);
       });
 #pragma omp barrier
-      for (int s = 0; s < tid; ++s) {  // add earlier threads' spills into this range, in order
-        const std::size_t b = std::max(first[s + 1], i0), e = std::min(spill_end[s], i1);
+      // Add the other threads' bands that reach into this range, in thread order: the band
+      // past an earlier thread's range, the band below a later one's.
+      for (int s = 0; s < nt; ++s) {
+        if (s == tid) continue;
+        const bool earlier = s < tid;
+        const std::size_t from = earlier ? first[s + 1] : low_begin[s];
+        const auto& fb = earlier ? f_spill[s] : f_low[s];
+        const auto& tb = earlier ? t_spill[s] : t_low[s];
+        const std::size_t b = std::max(from, i0), e = std::min(from + fb.size(), i1);
         for (std::size_t i = b; i < e; ++i) {
-          p.f[i] += f_spill[s][i - first[s + 1]];
-          p.t[i] += t_spill[s][i - first[s + 1]];
+          p.f[i] += fb[i - from];
+          p.t[i] += tb[i - from];
         }
       }
     } else if (tid == 0) {  // the runtime gave fewer threads than planned: run serially
       std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
       std::fill(p.t.begin(), p.t.end(), Vec3::Zero());
       dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
-        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), nullptr, nullptr, n,
-                             tally);
+        SpillBands none;
+        none.spill_begin = n;
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), none, tally);
       });
     }
     // Wall lists are in storage order: each thread takes the entries of the particles it owns,

@@ -7,10 +7,16 @@
 namespace recoat::test {
 namespace {
 
-ParticleSnapshot settle(int threads, std::uint64_t steps, double gamma = 1e-4, bool skip_inactive_adhesion = true) {
+// A tall box sorts along z (its non-periodic axis has the most cells); a wide one along its
+// periodic x, whose wrap gives the last thread partners in the first thread's range.
+enum class Box { tall, wide };
+
+ParticleSnapshot settle(int threads, std::uint64_t steps, double gamma = 1e-4, bool skip_inactive_adhesion = true,
+                        Box shape = Box::tall) {
   Scene s;
   s.domain = periodic_box(250e-6, true, true, false);
-  s.domain.hi.z() = 500e-6;
+  if (shape == Box::tall) s.domain.hi.z() = 500e-6;
+  else s.domain.hi.x() = 750e-6;  // 15 cells along x (counted half: 7.5) against 5 along z
   ContactLaw law;
   law.adhesion.surface_energy = gamma;
   law.rolling.law = RollingLaw::viscous;
@@ -26,8 +32,7 @@ ParticleSnapshot settle(int threads, std::uint64_t steps, double gamma = 1e-4, b
   return sim.snapshot();
 }
 
-TEST(Threads, SameThreadCountIsBitwiseReproducible) {
-  const auto a = settle(2, 2000), b = settle(2, 2000);
+void expect_bitwise_equal(const ParticleSnapshot& a, const ParticleSnapshot& b) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a.position[i], b.position[i]);
@@ -36,14 +41,32 @@ TEST(Threads, SameThreadCountIsBitwiseReproducible) {
   }
 }
 
+TEST(Threads, SameThreadCountIsBitwiseReproducible) { expect_bitwise_equal(settle(2, 2000), settle(2, 2000)); }
+
+TEST(Threads, SameThreadCountIsBitwiseReproducibleAcrossAPeriodicSortAxis) {
+  expect_bitwise_equal(settle(2, 2000, 1e-4, true, Box::wide), settle(2, 2000, 1e-4, true, Box::wide));
+}
+
+double worst_position_difference(const ParticleSnapshot& a, const ParticleSnapshot& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    worst = std::max(worst, (a.position[i] - b.position[i]).norm());
+  return worst;
+}
+
 TEST(Threads, OneAndTwoThreadsAgreeWithinRoundOff) {
   // Stated tolerance: after 500 steps of a colliding, adhesive heap, positions agree to 1e-13 m
   // (1e-8 of a radius).
-  const auto a = settle(1, 500), b = settle(2, 500);
-  ASSERT_EQ(a.size(), b.size());
-  double worst = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a.position[i] - b.position[i]).norm());
-  EXPECT_LT(worst, 1e-13);
+  EXPECT_LT(worst_position_difference(settle(1, 500), settle(2, 500)), 1e-13);
+}
+
+TEST(Threads, OneAndTwoThreadsAgreeWithinRoundOffAcrossAPeriodicSortAxis) {
+  // The same with storage sorted along periodic x: the pairs across its wrap put forces on the
+  // first thread's particles from the second thread's band below its range. A force lost or
+  // added twice there would move particles by far more than round-off.
+  const auto a = settle(1, 500, 1e-4, true, Box::wide), b = settle(2, 500, 1e-4, true, Box::wide);
+  EXPECT_LT(worst_position_difference(a, b), 1e-13);
 }
 
 TEST(Threads, CompiledOutAdhesionChangesNothing) {

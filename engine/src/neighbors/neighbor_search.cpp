@@ -20,13 +20,17 @@ void CellGrid::setup(const PeriodicBox& box, double min_cell, std::size_t max_ce
     cell *= 1.26;  // coarser grid for huge, sparse domains: more candidates, bounded memory
   }
   for (int a = 0; a < 3; ++a) inv_cell_[a] = n_[a] / box.length[a];
-  // The non-periodic axis with the most cells varies slowest: storage sorted along the cells
-  // is then cut by the threads' ranges across a small cross-section, which keeps the band of
-  // partners past a range (the spill, forces.hpp) short. (Along a periodic slowest axis the
-  // first cells' partners across the boundary would be the last cells.) Ties keep z slowest.
+  // The axis with the most cells varies slowest: storage sorted along the cells is then cut by
+  // the threads' ranges across the smallest cross-section, so few particles have partners in
+  // another thread's range (their data moves between cores every step; measured on a flat
+  // periodic bed: 2 threads 58 ns per particle-step cut across x, 69 cut across z). A periodic
+  // axis counts half: its ranges are cut twice, once more at the wrap. Ties keep z slowest.
+  const auto score = [&](int a) {
+    return box.periodic[a] ? (n_[a] >= 3 ? 0.5 * n_[a] : 0.0) : static_cast<double>(n_[a]);
+  };
   slow_ = 2;
   for (int a : {1, 0})
-    if (!box.periodic[a] && (box.periodic[slow_] || n_[a] > n_[slow_])) slow_ = a;
+    if (score(a) > score(slow_)) slow_ = a;
   fast_ = slow_ == 0 ? 1 : 0;
   mid_ = 3 - slow_ - fast_;
 }
@@ -87,7 +91,13 @@ int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const Peri
         }
         if (!ok) continue;  // past a non-periodic face
         const int cell = linear(q);
-        if (!forward_only || cell >= ci)
+        // Forward: cells of higher index, except across the wrap of a periodic slowest axis,
+        // where the last slab owns the pairs with the first (d = +1): the first slab's
+        // partners then stay in the first thread's range instead of reaching the last one's.
+        // (With < 3 cells along a periodic axis, cells repeat in the stencil: index order only.)
+        const bool slow_wrap = per_cell_image && q[slow_] != c[slow_] + d[slow_];
+        const bool forward = slow_wrap ? d[slow_] > 0 : cell >= ci;
+        if (!forward_only || forward)
           e[m++] = {cell, per_cell_image ? static_cast<std::uint8_t>(code) : kImagePerPair};
       }
   std::sort(e, e + m, [](const Entry& a, const Entry& b) { return a.cell < b.cell; });
@@ -221,13 +231,23 @@ void transfer_history(const PairList& old, const std::vector<Index>& new_to_old,
       fresh.history.clear(k);
       if (!any) continue;
       const Index a = new_to_old[i], b = new_to_old[fresh.j[k]];
-      const Index owner = std::min(a, b), other = std::max(a, b);
-      if (owner + 1 >= old.start.size()) continue;
-      for (Index m = old.start[owner]; m < old.start[owner + 1]; ++m) {
-        if (old.j[m] != other) continue;
-        if (old.history.touching[m]) fresh.history.copy_from(old.history, m, k, a > b);
-        break;
-      }
+      // The old list holds the pair under the lower index, or under the higher one across the
+      // wrap of a periodic slowest axis (CellGrid::stencil): look under both.
+      auto find = [&](Index owner, Index other) -> std::int64_t {
+        if (owner + 1 >= old.start.size()) return -1;
+        for (Index m = old.start[owner]; m < old.start[owner + 1]; ++m)
+          if (old.j[m] == other) return m;
+        return -1;
+      };
+      const Index lo = std::min(a, b), hi = std::max(a, b);
+      std::int64_t m = find(lo, hi);
+      const bool under_lo = m >= 0;
+      if (!under_lo) m = find(hi, lo);
+      if (m < 0 || !old.history.touching[m]) continue;
+      // The history is oriented from the pair's first particle to its second: flip it when
+      // the new pair's first particle (old index a) was the old pair's second.
+      const Index old_first = under_lo ? lo : hi;
+      fresh.history.copy_from(old.history, static_cast<std::size_t>(m), k, old_first != a);
     }
   }
 }

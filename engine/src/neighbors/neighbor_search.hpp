@@ -1,7 +1,9 @@
 #pragma once
 // Pair search: a cell grid (fast path) and all-pairs (reference). Both list every pair with
 // |x_j - x_i| < R_i + R_j + extra, periodic images included, and store it under the lower
-// storage index.
+// storage index; the cell grid on sorted storage stores pairs across the wrap of a periodic
+// slowest axis under the higher one (the partner j < i; forces.hpp gives such partners a band
+// of their own).
 #include <cstdint>
 #include <vector>
 
@@ -31,7 +33,8 @@ class CellGrid {
     std::uint8_t code;
   };
   static constexpr std::uint8_t kImagePerPair = 255;  // the pair's own minimum image
-  // The cells around ci (only those of index >= ci if forward_only) as runs; returns the count.
+  // The cells around ci (only the forward ones if forward_only: higher index, or across the
+  // wrap of a periodic slowest axis in +direction) as runs; returns the count.
   int stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const;
   int cell_of(const Vec3& x) const;
   int linear(const int* c) const;  // cell index of per-axis cell coordinates c[0..2]
