@@ -150,6 +150,9 @@ void Simulation::Impl::rebuild() {
     if (w < old_walls.size()) detail::transfer_history(old_walls[w], order, n_old, list);
     walls[w].travel_since_build = 0.0;
   }
+  fixed_particles.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (p.fixed[i]) fixed_particles.push_back(static_cast<Index>(i));
   field.prepare(pairs, wall_lists, n, opt.sleep.enabled ? &p.asleep : nullptr);
   asleep_at_prepare = asleep_count;
   p.x_build = p.x;
@@ -174,8 +177,7 @@ void Simulation::Impl::evaluate_forces() {
 double Simulation::Impl::driven_power() const {
   double power = 0.0;
   for (const auto& w : walls) power -= w.force.dot(w.wall.velocity);
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.fixed[i]) power -= p.f[i].dot(p.v[i]);
+  for (Index i : fixed_particles) power -= p.f[i].dot(p.v[i]);  // every step: not a pass over all
   return power;
 }
 

@@ -33,6 +33,26 @@ void CellGrid::setup(const PeriodicBox& box, double min_cell, std::size_t max_ce
     if (score(a) > score(slow_)) slow_ = a;
   fast_ = slow_ == 0 ? 1 : 0;
   mid_ = 3 - slow_ - fast_;
+  // Every interior cell's forward stencil is the same runs shifted by the cell index: keep
+  // those of cell (1, 1, 1) as offsets instead of recomputing them for each cell.
+  interior_runs_ = 0;
+  if (n_[0] >= 3 && n_[1] >= 3 && n_[2] >= 3) {
+    const int c[3] = {1, 1, 1}, ci = linear(c);
+    interior_runs_ = stencil_of(ci, true, true, box, interior_);
+    for (int r = 0; r < interior_runs_; ++r) interior_[r].first -= ci, interior_[r].last -= ci;
+  }
+}
+
+int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const {
+  if (forward_only && interior_runs_ > 0) {
+    const int f = ci % n_[fast_], m = (ci / n_[fast_]) % n_[mid_], s = ci / (n_[fast_] * n_[mid_]);
+    if (f >= 1 && f + 2 <= n_[fast_] && m >= 1 && m + 2 <= n_[mid_] && s >= 1 && s + 2 <= n_[slow_]) {
+      for (int r = 0; r < interior_runs_; ++r)
+        runs[r] = {interior_[r].first + ci, interior_[r].last + ci, interior_[r].code};
+      return interior_runs_;
+    }
+  }
+  return stencil_of(ci, forward_only, per_cell_image, box, runs);
 }
 
 int CellGrid::linear(const int* c) const { return c[fast_] + n_[fast_] * (c[mid_] + n_[mid_] * c[slow_]); }
@@ -60,7 +80,8 @@ void CellGrid::bin(const std::vector<Vec3>& x, const std::vector<Index>& subset)
   for (Index i : subset) order_[fill[cell_[i]]++] = i;  // stable: keeps storage order in a cell
 }
 
-int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const {
+int CellGrid::stencil_of(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box,
+                         CellRun* runs) const {
   struct Entry {
     int cell;
     std::uint8_t code;

@@ -36,12 +36,15 @@ class CellGrid {
   // The cells around ci (only the forward ones if forward_only: higher index, or across the
   // wrap of a periodic slowest axis in +direction) as runs; returns the count.
   int stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const;
+  int stencil_of(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const;
   int cell_of(const Vec3& x) const;
   int linear(const int* c) const;  // cell index of per-axis cell coordinates c[0..2]
   PeriodicBox box_;
   int n_[3] = {1, 1, 1};
   int fast_ = 0, mid_ = 1, slow_ = 2;  // axes by how fast the cell index varies along them
   Vec3 inv_cell_ = Vec3::Ones();
+  CellRun interior_[27];  // forward stencil of an interior cell, as offsets (interior_runs_ of them)
+  int interior_runs_ = 0;
   std::vector<int> cell_;            // per storage index (of the binned positions)
   std::vector<Index> order_;         // storage indices sorted by cell
   std::vector<Index> cell_start_;    // order_[cell_start_[c] .. cell_start_[c+1]) are in cell c
