@@ -97,7 +97,13 @@ void Simulation::Impl::rebuild() {
       kept.push_back(static_cast<Index>(i));
     }
   }
-  for (Index i : kept) box.wrap(p.x[i]);
+  Vec3 lo = box.hi, hi = box.lo;
+  for (Index i : kept) {
+    box.wrap(p.x[i]);
+    lo = lo.cwiseMin(p.x[i]);
+    hi = hi.cwiseMax(p.x[i]);
+  }
+  if (!kept.empty()) grid.choose_axes(lo, hi);
   std::vector<Index> order = kept;
   if (opt.sort_particles) {
     grid.bin(p.x, kept);

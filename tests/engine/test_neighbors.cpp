@@ -113,5 +113,43 @@ TEST(NeighborLists, ContactHistorySurvivesRebuilds) {
   EXPECT_NEAR(da.potential_elastic, db.potential_elastic, 1e-6 * da.potential_elastic);
 }
 
+// The same in a wide box periodic in x and y, the particles falling from its full height: the
+// storage is first sorted along z (they span the most cells there), then, once they lie on the
+// floor, along periodic x, whose wrap pairs belong to the last slab. History must survive the
+// switch and the change of pair owners, on 1 and 2 threads.
+TEST(NeighborLists, ContactHistorySurvivesAChangeOfSortAxis) {
+  auto run = [](double skin, bool sort, int threads) {
+    Scene s;
+    s.domain = periodic_box(250e-6, true, true, false);
+    s.domain.hi.x() = 750e-6;
+    s.domain.hi.z() = 750e-6;
+    s.walls.push_back(floor_plane(0.0));
+    s.particles = random_gas(s.domain, 300, 10e-6, 20e-6, 0.0, 0.0, 4);
+    SimulationOptions o;
+    o.skin = skin;
+    o.sort_particles = sort;
+    o.threads = threads;
+    Simulation sim(s, o);
+    sim.run(3000);  // the axis changes near step 2,300; round-off grows 20x per 500 steps after 3,000
+    return std::pair{sim.snapshot(), sim.diagnostics()};
+  };
+  const auto [a, da] = run(5e-6, true, 1);
+  const auto [b, db] = run(2e-8, false, 1);
+  const auto [c, dc] = run(5e-6, true, 2);
+  ASSERT_GT(da.contacts_particle, 50u);
+  auto worst = [](const ParticleSnapshot& p, const ParticleSnapshot& q) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      Vec3 d = p.position[i] - q.position[i];
+      d.x() -= 750e-6 * std::round(d.x() / 750e-6);
+      d.y() -= 250e-6 * std::round(d.y() / 250e-6);
+      m = std::max(m, d.norm());
+    }
+    return m;
+  };
+  EXPECT_LT(worst(a, b), 1e-12) << "sorted against unsorted, largest position difference [m]";
+  EXPECT_LT(worst(a, c), 1e-12) << "1 against 2 threads, largest position difference [m]";
+}
+
 }  // namespace
 }  // namespace recoat::test

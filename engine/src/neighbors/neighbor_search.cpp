@@ -20,17 +20,29 @@ void CellGrid::setup(const PeriodicBox& box, double min_cell, std::size_t max_ce
     cell *= 1.26;  // coarser grid for huge, sparse domains: more candidates, bounded memory
   }
   for (int a = 0; a < 3; ++a) inv_cell_[a] = n_[a] / box.length[a];
-  // The axis with the most cells varies slowest: storage sorted along the cells is then cut by
-  // the threads' ranges across the smallest cross-section, so few particles have partners in
-  // another thread's range (their data moves between cores every step; measured on a flat
-  // periodic bed: 2 threads 58 ns per particle-step cut across x, 69 cut across z). A periodic
-  // axis counts half: its ranges are cut twice, once more at the wrap. Ties keep z slowest.
+  axes_chosen_ = false;
+  choose_axes(box.lo, box.hi);
+  axes_chosen_ = false;  // the first rebuild chooses again, from where the particles are
+}
+
+bool CellGrid::choose_axes(const Vec3& lo, const Vec3& hi) {
+  // The axis along which the particles span the most cells varies slowest: storage sorted
+  // along the cells is then cut by the threads' ranges across the smallest cross-section, so
+  // few particles have partners in another thread's range (their data moves between cores
+  // every step; a flat periodic bed of 20,000 on 2 threads: 58 ns per particle-step cut
+  // along x, 69 cut across its height). A periodic axis counts half: its ranges are cut
+  // twice, once more at the wrap. Ties keep z slowest; a change needs a 25 % better score,
+  // so a settling bed does not flip between two axes.
   const auto score = [&](int a) {
-    return box.periodic[a] ? (n_[a] >= 3 ? 0.5 * n_[a] : 0.0) : static_cast<double>(n_[a]);
+    if (box_.periodic[a]) return n_[a] >= 3 ? 0.5 * n_[a] : 0.0;
+    return std::clamp((hi[a] - lo[a]) * inv_cell_[a], 1.0, static_cast<double>(n_[a]));
   };
-  slow_ = 2;
+  int slow = 2;
   for (int a : {1, 0})
-    if (score(a) > score(slow_)) slow_ = a;
+    if (score(a) > score(slow)) slow = a;
+  if (axes_chosen_ && (slow == slow_ || score(slow) < 1.25 * score(slow_))) return false;
+  axes_chosen_ = true;
+  slow_ = slow;
   fast_ = slow_ == 0 ? 1 : 0;
   mid_ = 3 - slow_ - fast_;
   // Every interior cell's forward stencil is the same runs shifted by the cell index: keep
@@ -38,9 +50,10 @@ void CellGrid::setup(const PeriodicBox& box, double min_cell, std::size_t max_ce
   interior_runs_ = 0;
   if (n_[0] >= 3 && n_[1] >= 3 && n_[2] >= 3) {
     const int c[3] = {1, 1, 1}, ci = linear(c);
-    interior_runs_ = stencil_of(ci, true, true, box, interior_);
+    interior_runs_ = stencil_of(ci, true, true, box_, interior_);
     for (int r = 0; r < interior_runs_; ++r) interior_[r].first -= ci, interior_[r].last -= ci;
   }
+  return true;
 }
 
 int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const {

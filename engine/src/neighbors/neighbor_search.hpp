@@ -17,6 +17,9 @@ class CellGrid {
  public:
   // Cells of edge >= min_cell over the box (capped at max_cells in total).
   void setup(const PeriodicBox& box, double min_cell, std::size_t max_cells = 4'000'000);
+  // Orders the cells for particles spanning [lo, hi] (which axis varies slowest); true if the
+  // order changed. setup() leaves the next call free to choose.
+  bool choose_axes(const Vec3& lo, const Vec3& hi);
   // Bins positions; afterwards order() lists storage indices cell by cell.
   void bin(const std::vector<Vec3>& x, const std::vector<Index>& subset);
   const std::vector<Index>& order() const { return order_; }
@@ -42,6 +45,7 @@ class CellGrid {
   PeriodicBox box_;
   int n_[3] = {1, 1, 1};
   int fast_ = 0, mid_ = 1, slow_ = 2;  // axes by how fast the cell index varies along them
+  bool axes_chosen_ = false;
   Vec3 inv_cell_ = Vec3::Ones();
   CellRun interior_[27];  // forward stencil of an interior cell, as offsets (interior_runs_ of them)
   int interior_runs_ = 0;
