@@ -29,8 +29,8 @@ bool CellGrid::choose_axes(const Vec3& lo, const Vec3& hi) {
   // The axis along which the particles span the most cells varies slowest: storage sorted
   // along the cells is then cut by the threads' ranges across the smallest cross-section, so
   // few particles have partners in another thread's range (their data moves between cores
-  // every step; a flat periodic bed of 20,000 on 2 threads: 58 ns per particle-step cut
-  // along x, 69 cut across its height). A periodic axis counts half: its ranges are cut
+  // every step; a flat bed of 20,000 on 2 threads: 58 ns per particle-step cut along x, 69
+  // cut across its height, bench/README.md). A periodic axis counts half: its ranges are cut
   // twice, once more at the wrap. Ties keep z slowest; a change needs a 25 % better score,
   // so a settling bed does not flip between two axes.
   const auto score = [&](int a) {
