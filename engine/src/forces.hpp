@@ -52,9 +52,9 @@ struct ForceField {
   // computes their wall contacts too. Storage is cell-sorted, so the partners j of its pairs
   // lie in its own range, in a short band just past it (j > i) or, for the last slab's pairs
   // across the wrap of a periodic slowest axis (j < i), in the first slab: forces on those go
-  // to the thread's spill buffers for [first[t+1], spill_end[t]) and from low_begin[t] (below first[t]),
-  // added in thread order after the pair loop. Every sum is thus in a fixed order: bitwise
-  // reproducible per thread count.
+  // to the thread's spill buffers, f_spill for [first[t+1], spill_end[t]) and f_low from
+  // low_begin[t] (below first[t]), added in thread order after the pair loop. Every sum is
+  // thus in a fixed order: bitwise reproducible per thread count.
   std::vector<std::size_t> first, spill_end, low_begin;
   std::vector<std::vector<Vec3>> f_spill, t_spill, f_low, t_low;
   // asleep (may be null): sleepers and their pairs with sleepers cost next to nothing.

@@ -37,7 +37,7 @@ struct Simulation::Impl {
 
   // Sleeping (SleepOptions): scratch of the checks, and the sleeper count at the last re-balance.
   std::vector<std::uint8_t> moving;
-  std::vector<detail::Index> fixed_particles;  // storage indices of prescribed-motion particles, from rebuild()
+  std::vector<detail::Index> fixed_particles;  // storage indices of prescribed-motion particles (rebuild)
   std::size_t asleep_count = 0, asleep_at_prepare = 0;
   double wake_distance = 0.0;
   PhaseTimes phase;

@@ -7,7 +7,7 @@
 namespace recoat::test {
 namespace {
 
-// A tall box sorts along z (its non-periodic axis has the most cells); a wide one along its
+// A tall box sorts along z (the particles span the most cells there); a wide one along its
 // periodic x, whose wrap gives the last thread partners in the first thread's range.
 enum class Box { tall, wide };
 
