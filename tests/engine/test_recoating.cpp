@@ -37,6 +37,10 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   EXPECT_GT(m.layer_height, 0.5 * spec.nominal_thickness);  // a layer was spread, not a trace
   EXPECT_GT(a.reservoir_packing_fraction, 0.4);
   EXPECT_LT(a.reservoir_packing_fraction, 0.74);
+  // This realization loses none. A change of rounding anywhere gives another realization, which
+  // may lose one: with the adhesion force summed in another order, one particle left the domain
+  // backwards over the reservoir at 0.1 m/s, the signature of a particle squeezed under the blade
+  // on a wall top and thrown out (ARCHITECTURE.md, "Where losses come from").
   EXPECT_EQ(a.particles_lost, 0u);
   EXPECT_EQ(a.particles_total, 1300u);
   EXPECT_GT(a.particles_in_layer, 100u);
