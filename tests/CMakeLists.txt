@@ -16,8 +16,11 @@ add_executable(recoat_engine_tests
   engine/test_recoating.cpp
   engine/test_sleep.cpp
   engine/test_settled_bed.cpp
+  engine/test_coulomb_spring.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
+# A few tests hold internal pieces (contact sub-models) to their invariants directly.
+target_include_directories(recoat_engine_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 # ctest runs two tests at once on two cores: one OpenMP thread each (tests that are about
 # threads ask for their count explicitly), and no spin-waiting at barriers.
 gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300

@@ -177,7 +177,7 @@ void put_law(std::ostringstream& o, const char* prefix, const ContactLaw& c) {
 std::string settling_key(const RecoatingSpec& s) {
   std::ostringstream o;
   o.precision(17);
-  o << "recoat settled bed v1\n";
+  o << "recoat settled bed v2\n";
   put(o, "particles", double(s.particles));
   o << "seed=" << s.seed << '\n';
   put(o, "psd.median_diameter", s.size_distribution.median_diameter);
@@ -413,8 +413,15 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   }
   out.particles_in_layer = layer_x.size();
   out.metrics = measure_layer(layer_x, layer_r, m);
-  for (const auto& r : sim->removed())
-    (r.position.x() > s.bed_length + l.w ? out.particles_overflow : out.particles_lost) += 1;
+  for (const auto& r : sim->removed()) {
+    if (r.position.x() > s.bed_length + l.w) {
+      ++out.particles_overflow;
+    } else {
+      ++out.particles_lost;
+      out.lost_particles.push_back(r);
+      out.lost_particles.back().time += time_offset;
+    }
+  }
   out.steps = steps_offset + sim->steps_done();
   out.peak_overlap = std::max(out.peak_overlap, sim->diagnostics().peak_relative_overlap);
   out.simulated_time = time_offset + sim->time();

@@ -432,6 +432,17 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
                     {"in_layer", r.particles_in_layer},
                     {"overflow", r.particles_overflow},
                     {"lost", r.particles_lost}};
+  // Where the lost ones went (the first kLostListed): a user seeing "2 lost" can look.
+  constexpr std::size_t kLostListed = 100;
+  json lost = json::array();
+  for (std::size_t k = 0; k < r.lost_particles.size() && k < kLostListed; ++k) {
+    const RemovedParticle& q = r.lost_particles[k];
+    lost.push_back({{"id", q.id},
+                    {"time", q.time},
+                    {"position", {q.position.x(), q.position.y(), q.position.z()}},
+                    {"velocity", {q.velocity.x(), q.velocity.y(), q.velocity.z()}}});
+  }
+  j["particles"]["lost_particles"] = lost;
   j["run"] = {{"steps", r.steps},
               {"time_step", r.time_step},
               {"simulated_time", r.simulated_time},

@@ -37,14 +37,23 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   EXPECT_GT(m.layer_height, 0.5 * spec.nominal_thickness);  // a layer was spread, not a trace
   EXPECT_GT(a.reservoir_packing_fraction, 0.4);
   EXPECT_LT(a.reservoir_packing_fraction, 0.74);
-  // This realization loses none. A change of rounding anywhere gives another realization, which
-  // may lose one: with the adhesion force summed in another order, one particle left the domain
-  // backwards over the reservoir at 0.1 m/s, the signature of a particle squeezed under the blade
-  // on a wall top and thrown out (ARCHITECTURE.md, "Where losses come from").
-  EXPECT_EQ(a.particles_lost, 0u);
   EXPECT_EQ(a.particles_total, 1300u);
   EXPECT_GT(a.particles_in_layer, 100u);
-  EXPECT_EQ(a.final_particles.size() + a.particles_overflow, a.particles_total);
+  // Every particle is accounted for: still in the domain, in the overflow pit, or lost.
+  EXPECT_EQ(a.final_particles.size() + a.particles_overflow + a.particles_lost, a.particles_total);
+  // Nothing leaks through a floor or a wall. Particles are lost only when the blade throws one
+  // out over the walls: squeezed under it on a wall top and released as its trailing edge
+  // passes (ARCHITECTURE.md, "Where losses come from"), a rare event whose count depends on the
+  // realization (0 to 2 here as the summation order changed; 0-2 per run of the 4,000-particle
+  // quick scene in the 56 runs of bench/results/full/error).
+  // A leak would leave below the wall tops (z < 0) over a floor, between the reservoir's left
+  // wall and the bed's right one; the first settle, in a closed reservoir, loses none.
+  EXPECT_EQ(a.lost_particles.size(), a.particles_lost);
+  EXPECT_LE(a.particles_lost, a.particles_total / 100);
+  const double reservoir_wall_left = -(spec.wall_thickness + spec.reservoir_length + spec.blade_thickness);
+  for (const auto& q : a.lost_particles)
+    EXPECT_TRUE(q.position.z() > 0.0 || q.position.x() < reservoir_wall_left)
+        << "particle " << q.id << " left at (" << q.position.transpose() << ") m, t = " << q.time << " s";
   for (const auto& w : a.warnings) EXPECT_NE(w.rfind("dose:", 0), 0u) << w;  // the reservoir holds the dose
   // Every stage ran to completion, in order.
   std::vector<std::string> finished;

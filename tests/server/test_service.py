@@ -101,7 +101,13 @@ def test_quick():
         assert status == 200
         validate(m, "metrics.schema.json")
         assert 0.2 < m["packing_fraction"]["mean"] < 0.74, m
-        assert m["particles"]["total"] == 4000 and m["particles"]["lost"] == 0
+        assert m["particles"]["total"] == 4000, m["particles"]
+        # Lost particles are listed, and only ever thrown out over the walls by the blade (left of
+        # the reservoir's left wall at -1.8 mm or above the wall tops), never leaked below them:
+        # ARCHITECTURE.md, "Where losses come from". How many is the realization's business.
+        lost = m["particles"]["lost_particles"]
+        assert len(lost) == m["particles"]["lost"] <= 40, m["particles"]
+        assert all(q["position"][2] > 0 or q["position"][0] < -1.8e-3 for q in lost), lost
         status, _, manifest = s.json("GET", f"/v1/jobs/{job['id']}/files")
         validate(manifest, "file-manifest.schema.json")
         files = {f["name"]: f for f in manifest["files"]}

@@ -86,6 +86,10 @@ struct RecoatingResult {
   LayerMetrics metrics;
   double reservoir_packing_fraction = 0.0;  // bulk, after the first settle
   std::size_t particles_total = 0, particles_in_layer = 0, particles_overflow = 0, particles_lost = 0;
+  // Where and when the particles lost after the first settle left the domain (time from the
+  // run's start). Losses in the first settle are counted in particles_lost only (a bed from
+  // the SettledBedStore keeps no record of them).
+  std::vector<RemovedParticle> lost_particles;
   std::uint64_t steps = 0;
   double time_step = 0.0, simulated_time = 0.0;
   double peak_overlap = 0.0;  // largest relative overlap of the run

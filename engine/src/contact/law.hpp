@@ -27,6 +27,7 @@ struct ResolvedLaw {
     rolling.eta = c.rolling.viscous_coefficient;
     rolling.mu = c.rolling.friction;
     rolling.k = c.rolling.stiffness_ratio * c.normal.stiffness;
+    rolling.inv_k = rolling.k > 0.0 ? 1.0 / rolling.k : 0.0;
     rolling.always_increment = tangential.always_increment;
     if (rolling_law == RollingLaw::viscous && rolling.eta <= 0.0) rolling_law = RollingLaw::none;
     if (rolling_law == RollingLaw::spring && rolling.mu <= 0.0) rolling_law = RollingLaw::none;

@@ -9,6 +9,7 @@ struct RollingParams {
   double eta = 0.0;  // viscous: eta_R [s]
   double mu = 0.0;   // spring: mu_R [-]
   double k = 0.0;    // spring: k_R [N/m]
+  double inv_k = 0.0;
   bool always_increment = false;
 };
 
@@ -24,7 +25,7 @@ struct RollingParams {
 [[gnu::always_inline]] inline Vec3 spring_rolling_moment(const RollingParams& p, SpringState s, const Vec3& n, const Vec3& dw,
                                   double fn_rep, double r_roll, double d, double dt) {
   const Vec3 v_roll = -r_roll * dw.cross(n);
-  const Vec3 f_roll = coulomb_spring(s, n, v_roll, p.k, d, p.mu * fn_rep, dt, p.always_increment);
+  const Vec3 f_roll = coulomb_spring(s, n, v_roll, p.k, p.inv_k, d, p.mu * fn_rep, dt, p.always_increment);
   return r_roll * f_roll.cross(n);
 }
 
