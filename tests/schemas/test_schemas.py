@@ -96,5 +96,21 @@ with tempfile.TemporaryDirectory() as d:
     for e in jsonschema.Draft202012Validator(metrics_schema).iter_errors(json.loads((pathlib.Path(d) / "metrics.json").read_text())):
         failures.append(f"analyze metrics.json violates the schema: {e.message}")
 
+# 5. The expected metrics of the examples match it, also with a lost particle listed (the runs
+#    that wrote them lost none), and an entry without its position does not.
+metrics = jsonschema.Draft202012Validator(metrics_schema)
+for f in sorted((examples / "expected").glob("*.metrics.json")):
+    doc = json.loads(f.read_text())
+    for e in metrics.iter_errors(doc):
+        failures.append(f"expected/{f.name} violates the metrics schema: {e.message}")
+    doc["particles"]["lost"] = 1
+    doc["particles"]["lost_particles"] = [{"id": 38, "time": 0.19, "position": [-1.4e-3, 7e-5, 6.7e-4],
+                                           "velocity": [-0.104, -8e-4, -0.011]}]
+    for e in metrics.iter_errors(doc):
+        failures.append(f"expected/{f.name} with a lost particle violates the metrics schema: {e.message}")
+    del doc["particles"]["lost_particles"][0]["position"]
+    if metrics.is_valid(doc):
+        failures.append("the metrics schema accepts a lost particle without its position")
+
 assert not failures, "\n".join(failures)
 print("schemas agree with the examples, the invalid examples and the parser")

@@ -102,6 +102,25 @@ TEST(SpecJson, MetricsDocumentHasTheAgreedKeys) {
   EXPECT_EQ(j["run"]["wall_time"], 12.5);
   EXPECT_EQ(j["run"]["threads"], 2);
   for (const char* k : {"total", "in_layer", "overflow", "lost"}) EXPECT_TRUE(j["particles"].contains(k)) << k;
+  EXPECT_TRUE(j["particles"]["lost_particles"].is_array());
+  EXPECT_TRUE(j["particles"]["lost_particles"].empty());
+}
+
+TEST(SpecJson, LostParticlesAreListedWhereTheyLeftUpToAHundred) {
+  RecoatingResult r;
+  r.metrics = measure_layer({}, {}, LayerMetricsOptions{});
+  for (std::uint64_t id = 0; id < 130; ++id)
+    r.lost_particles.push_back({id, Vec3(-1.4e-3, 1e-4, 6.5e-4 + 1e-6 * double(id)), Vec3(-0.1, 0.0, -0.01), 1.2e-5, 0.19});
+  r.particles_lost = r.lost_particles.size();
+  const json j = metrics_json(r, {1.0, 1});
+  EXPECT_EQ(j["particles"]["lost"], 130);
+  const json& lost = j["particles"]["lost_particles"];
+  ASSERT_EQ(lost.size(), 100u);  // the count says how many more there were
+  EXPECT_EQ(lost[7]["id"], 7);
+  EXPECT_EQ(lost[7]["time"], 0.19);
+  ASSERT_EQ(lost[7]["position"].size(), 3u);
+  EXPECT_DOUBLE_EQ(lost[7]["position"][2].get<double>(), 6.5e-4 + 7e-6);
+  EXPECT_EQ(lost[7]["velocity"], json({-0.1, 0.0, -0.01}));
 }
 
 }  // namespace
