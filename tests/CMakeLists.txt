@@ -49,10 +49,24 @@ add_test(NAME schemas.contract COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_D
          ${PROJECT_SOURCE_DIR}/schemas ${PROJECT_SOURCE_DIR}/examples $<TARGET_FILE:recoat>)
 set_tests_properties(schemas.contract PROPERTIES LABELS schemas TIMEOUT 120)
 
-# Where ParaView is installed (not in CI), the results test also opens the sidecars in it.
+# Where ParaView is installed, the results test also opens every sidecar in pvbatch. Without it
+# the check is skipped (and says so), unless RECOAT_REQUIRE_PARAVIEW is on: scripts/test.sh turns
+# it on when it installed ParaView (RECOAT_WITH_PARAVIEW=1, as CI does), so there a missing
+# pvbatch is a configure error, never a silent skip. No pvbatch means no argument at all: an empty
+# one would be taken for a program to start.
+option(RECOAT_REQUIRE_PARAVIEW "Fail configuration when ParaView's pvbatch is not found" OFF)
 find_program(RECOAT_PVBATCH pvbatch)
+set(recoat_paraview_args "")
+if(RECOAT_PVBATCH)
+  set(recoat_paraview_args --pvbatch ${RECOAT_PVBATCH})
+elseif(RECOAT_REQUIRE_PARAVIEW)
+  message(FATAL_ERROR "RECOAT_REQUIRE_PARAVIEW is on but pvbatch was not found: "
+                      "install Debian's paraview and python3-paraview (scripts/setup.sh does with RECOAT_WITH_PARAVIEW=1)")
+else()
+  message(STATUS "pvbatch not found: runner.results skips the ParaView check (RECOAT_WITH_PARAVIEW=1 installs it)")
+endif()
 add_test(NAME runner.results COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_results.py $<TARGET_FILE:recoat>
-         ${PROJECT_SOURCE_DIR}/schemas $<$<BOOL:${RECOAT_PVBATCH}>:${RECOAT_PVBATCH}>)
+         ${PROJECT_SOURCE_DIR}/schemas ${recoat_paraview_args})
 set_tests_properties(runner.results PROPERTIES LABELS runner TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
 # The job service over HTTP: a server per case on an ephemeral port with a temporary data folder.

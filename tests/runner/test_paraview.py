@@ -1,11 +1,13 @@
-"""Opens a run's XDMF sidecars in ParaView's three XDMF readers (run by pvbatch; registered only
-where Debian's paraview and python3-paraview are installed, not in CI).
+"""Opens a run's XDMF sidecars in ParaView's three XDMF readers (run by pvbatch from
+test_results.py wherever Debian's paraview and python3-paraview are installed; CI installs them).
+The last line it prints carries what ParaView read back, so a CI log shows the check ran.
 
 usage: pvbatch test_paraview.py RESULT_DIR
 """
 import json
 import pathlib
 import sys
+import xml.etree.ElementTree as ET
 
 from paraview.simple import XDMFReader, Xdmf3ReaderS, Xdmf3ReaderT
 
@@ -18,6 +20,10 @@ for reader in (Xdmf3ReaderS, Xdmf3ReaderT):
     r.UpdatePipeline(times[-1])
     info = r.GetDataInformation()
     assert info.GetNumberOfPoints() == info.GetNumberOfCells() > 0, (info.GetNumberOfPoints(), info.GetNumberOfCells())
+    # the count the sidecar states for its last snapshot, read back through ParaView
+    written = int(ET.parse(d / "result-particles.xmf").findall(".//Topology")[-1].get("NumberOfElements"))
+    assert info.GetNumberOfPoints() == written, (info.GetNumberOfPoints(), written)
+    points = info.GetNumberOfPoints()
     names = sorted(r.PointData.keys())
     assert names == ["angular_velocity", "id", "radius", "velocity"], names
     for xmf, arrays in (("result-packing.xmf", ["packing_fraction", "packing_fraction_nominal"]),
@@ -26,10 +32,12 @@ for reader in (Xdmf3ReaderS, Xdmf3ReaderT):
         f.UpdatePipeline()
         assert sorted(f.CellData.keys()) == arrays, (xmf, f.CellData.keys())
         assert f.GetDataInformation().GetNumberOfCells() > 0
+        cells = f.GetDataInformation().GetNumberOfCells()
         if xmf == "result-profile.xmf":
             lo, hi = f.CellData["surface_profile"].GetRange()
             assert lo <= metrics["layer_height"]["mean"] <= hi
 legacy = XDMFReader(FileNames=[str(d / "result-packing.xmf")])
 legacy.UpdatePipeline()
 assert legacy.GetDataInformation().GetNumberOfCells() > 0
-print("ParaView opens the particles and both fields in all three XDMF readers")
+print(f"ParaView opens the particles and both fields in all three XDMF readers: {points} points at "
+      f"t = {times[-1]:g} s over {len(times)} time steps, {cells} surface-profile cells")

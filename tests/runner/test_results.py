@@ -1,19 +1,31 @@
 """recoat run end to end on a tiny bed: exit code, metrics.json against its schema, result.h5
 contents, and every XDMF sidecar reference resolving to an HDF5 dataset of the stated shape.
 
-usage: test_results.py RECOAT_BINARY SCHEMAS_DIR [PVBATCH]
+usage: test_results.py RECOAT_BINARY SCHEMAS_DIR [--pvbatch PVBATCH]
+
+With --pvbatch naming an executable, every sidecar is also opened in ParaView (test_paraview.py).
+An empty --pvbatch, or none, skips that check and says so.
 """
+import argparse
 import json
+import os
 import pathlib
 import subprocess
-import sys
 import tempfile
 import xml.etree.ElementTree as ET
 
 import h5py
 import jsonschema
 
-recoat, schemas = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+args = argparse.ArgumentParser()
+args.add_argument("recoat", type=pathlib.Path)
+args.add_argument("schemas", type=pathlib.Path)
+args.add_argument("--pvbatch", default="")
+args = args.parse_args()
+recoat, schemas = args.recoat, args.schemas
+# A named pvbatch that is not an executable file is a broken set-up, not "ParaView absent".
+if args.pvbatch:
+    assert os.path.isfile(args.pvbatch) and os.access(args.pvbatch, os.X_OK), f"--pvbatch {args.pvbatch!r} is not an executable file"
 spec = {"powder": {"particles": 900, "seed": 3}, "contact": {"surface_energy": 0.0},
         "bed": {"length": 1e-3, "width": 0.3e-3, "nominal_thickness": 100e-6, "reservoir_length": 1e-3,
                 "overflow_length": 0.5e-3},
@@ -75,9 +87,11 @@ with tempfile.TemporaryDirectory() as d:
     assert r.returncode == 0, r.stderr
     for png in ("layer-top.png", "layer-side.png", "packing_fraction.png", "surface_profile.png"):
         assert (out / png).stat().st_size > 10000, png  # a real picture, not an empty canvas
-    if len(sys.argv) > 3:  # pvbatch given: open the sidecars in ParaView too
-        r = subprocess.run([sys.argv[3], str(pathlib.Path(__file__).with_name("test_paraview.py")), out],
+    if args.pvbatch:
+        r = subprocess.run([args.pvbatch, str(pathlib.Path(__file__).with_name("test_paraview.py")), out],
                            capture_output=True, text=True)
         assert r.returncode == 0, r.stdout + r.stderr
         print(r.stdout.strip().splitlines()[-1])
+    else:
+        print("ParaView check skipped: pvbatch not found (scripts/test.sh with RECOAT_WITH_PARAVIEW=1 installs it)")
 print("recoat run results check passed")
