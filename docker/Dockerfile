@@ -1,8 +1,12 @@
 # recoat job service image: Debian 12, built in one stage, run from a slim second stage.
-# There is no Docker engine on our development machines: this file is kept simple and was not
-# built here (see README "Docker"). Build from the repository root:
+# Built and run for real by scripts/fresh-check.sh --docker (buildah, chroot isolation; no Docker
+# engine needed). Build from the repository root:
 #   docker build -f docker/Dockerfile -t recoat .
-FROM debian:12 AS build
+# The base images are build arguments so that a machine with no registry can build on a local
+# Debian 12 image (scripts/fresh-check.sh --docker imports a debootstrapped root as one).
+ARG BASE_IMAGE=debian:12
+ARG RUNTIME_IMAGE=debian:12-slim
+FROM ${BASE_IMAGE} AS build
 RUN apt-get update && apt-get install -y --no-install-recommends \
       build-essential cmake pkg-config libeigen3-dev libhdf5-dev libcpp-httplib-dev \
       nlohmann-json3-dev libsqlite3-dev libssl-dev \
@@ -15,7 +19,7 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DRECOAT_NATIVE=OFF -DRECOAT
     && cmake --build /build -j"$(nproc)" \
     && cmake --install /build --prefix /opt/recoat
 
-FROM debian:12-slim
+FROM ${RUNTIME_IMAGE}
 RUN apt-get update && apt-get install -y --no-install-recommends \
       libgomp1 libhdf5-103-1 libcpp-httplib0.11 libsqlite3-0 libssl3 ca-certificates \
     && rm -rf /var/lib/apt/lists/* \

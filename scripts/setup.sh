@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages recoat builds and tests with. Idempotent: only what is
 # missing is installed, so a machine that has everything makes no network request.
+# RECOAT_WITH_PARAVIEW=1 also installs Debian's ParaView (313 packages, 237 MB, about 3 minutes
+# on a fresh machine), with which the suite opens every result sidecar in pvbatch; CI sets it.
 set -euo pipefail
 pkgs=(
   build-essential cmake pkg-config git
@@ -15,6 +17,11 @@ pkgs=(
   python3 python3-jsonschema   # test helpers, schema checks
   python3-h5py python3-matplotlib  # result-file checks, recoat plot
 )
+case "${RECOAT_WITH_PARAVIEW:-0}" in
+  1) pkgs+=(paraview python3-paraview) ;;  # pvbatch opens the result files as a user's ParaView would
+  0) ;;
+  *) echo "setup: RECOAT_WITH_PARAVIEW must be 0 or 1, not '${RECOAT_WITH_PARAVIEW}'" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

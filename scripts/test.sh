@@ -1,7 +1,16 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite (ctest). Exits non-zero on any failure.
+# RECOAT_WITH_PARAVIEW=1 (as CI sets it) also installs ParaView and opens every result file in it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+t0=$SECONDS
 bash scripts/setup.sh
+t1=$SECONDS
 bash scripts/build.sh
-cd build && ctest --output-on-failure -j 2 --timeout 600
+t2=$SECONDS
+rc=0
+(cd build && ctest --output-on-failure -j 2 --timeout 600) || rc=$?
+# ctest shows a passing test's output only in its log: name the ParaView check's outcome here.
+grep -hE '^ParaView (opens|check skipped)' build/Testing/Temporary/LastTest.log 2>/dev/null | sed 's/^/test.sh: runner.results: /' || true
+echo "test.sh: setup $((t1 - t0)) s, build $((t2 - t1)) s, tests $((SECONDS - t2)) s; ctest exit code $rc"
+exit "$rc"
