@@ -181,7 +181,8 @@ docker_check() {
     recoat-server --host 127.0.0.1 --port "$port" --data /data --workers 1 >"$work/server.log" 2>&1 &
   local server=$!
   local rc=0
-  run_bg python3 - "http://127.0.0.1:$port" "$repo/tests/server/tiny.json" <<'EOF' || rc=$?
+  # (a file, not a here-document: a background command's standard input is /dev/null)
+  cat >"$storage/job.py" <<'EOF'
 import json, sys, time, urllib.request
 base, spec = sys.argv[1], json.load(open(sys.argv[2]))
 def call(method, path, body=None):
@@ -209,6 +210,7 @@ assert 0 < m["packing_fraction"]["mean"] < 0.74, m["packing_fraction"]
 print("fresh-check: docker: the image's recoat-server ran job %s to succeeded: %d particles, packing fraction %.3f"
       % (job["id"], m["particles"]["total"], m["packing_fraction"]["mean"]))
 EOF
+  run_bg python3 "$storage/job.py" "http://127.0.0.1:$port" "$ctx/tests/server/tiny.json" || rc=$?
   kill -TERM "$server" 2>/dev/null; wait "$server" 2>/dev/null || true
   if ((rc)); then
     tail -20 "$work/server.log" | sed 's/^/  /' >&2
