@@ -87,6 +87,7 @@ free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
   die "only $((free_kib / 1024)) MiB free in $work; a fresh root with the build needs about $((need_kib / 1024 / 1024)) GiB (free some space or pass --workdir)"
 
 root=$(mktemp -d "$work/root.XXXXXX")
+chmod 755 "$root"  # it becomes /: mktemp's 0700 would lock every user but root out of the system
 storage="" child=""
 cleanup() {
   local rc=$?
@@ -183,8 +184,8 @@ docker_check() {
   local rc=0
   # (a file, not a here-document: a background command's standard input is /dev/null)
   cat >"$storage/job.py" <<'EOF'
-import json, sys, time, urllib.request
-base, spec = sys.argv[1], json.load(open(sys.argv[2]))
+import json, os, sys, time, urllib.request
+base, spec, server = sys.argv[1], json.load(open(sys.argv[2])), int(sys.argv[3])
 def call(method, path, body=None):
     req = urllib.request.Request(base + path, method=method, data=None if body is None else json.dumps(body).encode(),
                                  headers={"Content-Type": "application/json"})
@@ -194,6 +195,8 @@ for _ in range(300):
     try:
         health = call("GET", "/v1/health"); break
     except OSError:
+        if not os.path.exists("/proc/%d" % server):
+            sys.exit("fresh-check: docker: recoat-server in the image exited at its start")
         time.sleep(0.2)
 else:
     sys.exit("fresh-check: docker: recoat-server in the image did not answer /v1/health within 60 s")
@@ -210,8 +213,9 @@ assert 0 < m["packing_fraction"]["mean"] < 0.74, m["packing_fraction"]
 print("fresh-check: docker: the image's recoat-server ran job %s to succeeded: %d particles, packing fraction %.3f"
       % (job["id"], m["particles"]["total"], m["packing_fraction"]["mean"]))
 EOF
-  run_bg python3 "$storage/job.py" "http://127.0.0.1:$port" "$ctx/tests/server/tiny.json" || rc=$?
-  kill -TERM "$server" 2>/dev/null; wait "$server" 2>/dev/null || true
+  run_bg python3 "$storage/job.py" "http://127.0.0.1:$port" "$ctx/tests/server/tiny.json" "$server" || rc=$?
+  kill -TERM "$server" 2>/dev/null || true
+  wait "$server" 2>/dev/null || true
   if ((rc)); then
     tail -20 "$work/server.log" | sed 's/^/  /' >&2
     die "docker: the job in the image did not succeed (server log: $work/server.log)"
