@@ -51,18 +51,6 @@ commit=$(git -C "$repo" rev-parse --verify --quiet "$rev^{commit}") || die "'$re
 [ -z "$(git -C "$repo" status --porcelain --untracked-files=no)" ] ||
   say "note: the working tree has uncommitted changes; they are not part of the check (commit ${commit:0:12} is)"
 
-# --- host tools: installed here if missing, with a clear word if that cannot be done -----------
-host_tools=(debootstrap:debootstrap unshare:util-linux git:git)
-for m in "${modes[@]}"; do [ "$m" = docker ] && host_tools+=(buildah:buildah podman:podman python3:python3); done
-for t in "${host_tools[@]}"; do
-  command -v "${t%%:*}" >/dev/null && continue
-  say "${t%%:*} not found; installing Debian's ${t#*:} on this host"
-  if ! { DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${t#*:}" >/dev/null 2>&1 ||
-    { apt-get update -q >/dev/null 2>&1 && DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${t#*:}" >/dev/null 2>&1; }; }; then
-    die "${t%%:*} is not installed and apt-get could not install '${t#*:}' (no network or no Debian mirror reachable?); install it by hand: apt-get install -y ${t#*:}"
-  fi
-done
-
 # --- the work folder: stale mounts and roots of earlier runs, free space -------------------------
 mkdir -p "$work" "$cache/archives/partial" "$cache/debootstrap"
 mounts_under() { awk -v p="$1/" 'index($5, p) == 1 { print $5 }' /proc/self/mountinfo; }
@@ -75,19 +63,41 @@ if [ -n "$stale" ]; then
   [ -z "$stale" ] || die "could not unmount $(echo $stale); unmount them by hand (umount -l PATH) and run again"
   say "unmounted them"
 fi
-for old in "$work"/root.*; do
+# Roots of runs that ended without cleaning up (kill -9, power loss); a running check's root
+# (its pid file names a live process) is left alone.
+for old in "$work"/root.* "$work"/containers.*; do
   [ -d "$old" ] || continue
-  say "removing $old, a root left by an earlier run"
+  case "$old" in *.logs) continue ;; esac
+  if [ -f "$old.pid" ] && kill -0 "$(cat "$old.pid")" 2>/dev/null; then continue; fi
+  say "removing $old, left by an earlier run"
   rm -rf --one-file-system "$old"
+  rm -f "$old.pid"
 done
+# logs of the last five runs are kept
+{ ls -1dt "$work"/root.*.logs 2>/dev/null || true; } | tail -n +6 | xargs -r rm -rf
 need_kib=$((6 * 1024 * 1024))
 for m in "${modes[@]}"; do [ "$m" = docker ] && need_kib=$((need_kib + 6 * 1024 * 1024)); done
 free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
 ((free_kib >= need_kib)) ||
   die "only $((free_kib / 1024)) MiB free in $work; a fresh root with the build needs about $((need_kib / 1024 / 1024)) GiB (free some space or pass --workdir)"
 
+# --- host tools: installed here if missing, with a clear word if that cannot be done -----------
+host_tools=(debootstrap:debootstrap unshare:util-linux git:git)
+for m in "${modes[@]}"; do [ "$m" = docker ] && host_tools+=(buildah:buildah podman:podman python3:python3); done
+for t in "${host_tools[@]}"; do
+  command -v "${t%%:*}" >/dev/null && continue
+  say "${t%%:*} not found; installing Debian's ${t#*:} on this host"
+  if ! { DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${t#*:}" >/dev/null 2>&1 ||
+    { apt-get update -q >/dev/null 2>&1 && DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${t#*:}" >/dev/null 2>&1; }; }; then
+    die "${t%%:*} is not installed and apt-get could not install '${t#*:}' (no network or no Debian mirror reachable?); install it by hand: apt-get install -y ${t#*:}"
+  fi
+done
+
 root=$(mktemp -d "$work/root.XXXXXX")
 chmod 755 "$root"  # it becomes /: mktemp's 0700 would lock every user but root out of the system
+echo $$ >"$root.pid"
+logs=$root.logs
+mkdir -p "$logs"
 storage="" child=""
 cleanup() {
   local rc=$?
@@ -104,7 +114,8 @@ cleanup() {
   else
     rm -rf --one-file-system "$root"
   fi
-  [ -n "$storage" ] && { buildah --root "$storage/root" --runroot "$storage/run" --storage-driver vfs rm --all >/dev/null 2>&1 || true; rm -rf --one-file-system "$storage"; }
+  rm -f "$root.pid"
+  [ -n "$storage" ] && { buildah --root "$storage/root" --runroot "$storage/run" --storage-driver vfs rm --all >/dev/null 2>&1 || true; rm -rf --one-file-system "$storage" "$storage.pid"; }
   exit "$rc"
 }
 trap cleanup EXIT
@@ -129,21 +140,21 @@ t=$SECONDS
 say "bootstrapping Debian 12 (minbase) into $root from $mirror"
 bootstrap() {
   in_namespace debootstrap --variant=minbase --cache-dir="$cache/debootstrap" bookworm "$root" "$mirror" \
-    >"$work/debootstrap.log" 2>&1
+    >"$logs/debootstrap.log" 2>&1
 }
 if ! bootstrap; then
-  say "debootstrap failed; its last lines:"; tail -5 "$work/debootstrap.log" | sed 's/^/  /'
+  say "debootstrap failed; its last lines:"; tail -5 "$logs/debootstrap.log" | sed 's/^/  /'
   free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
   ((free_kib > 512 * 1024)) || die "the disk holding $work is full ($((free_kib / 1024)) MiB free)"
   say "retrying once in 10 s (a network error passes sometimes)"
   sleep 10
   rm -rf --one-file-system "$root"; mkdir -p "$root"
   if ! bootstrap; then
-    tail -5 "$work/debootstrap.log" | sed 's/^/  /' >&2
-    if grep -qiE 'resolv|connect|download|release file|Temporary failure|could not' "$work/debootstrap.log"; then
-      die "debootstrap could not download Debian 12 from $mirror twice: no network, or the mirror is unreachable (set --mirror or RECOAT_DEBIAN_MIRROR); full log: $work/debootstrap.log"
+    tail -5 "$logs/debootstrap.log" | sed 's/^/  /' >&2
+    if grep -qiE 'resolv|connect|download|release file|Temporary failure|could not' "$logs/debootstrap.log"; then
+      die "debootstrap could not download Debian 12 from $mirror twice: no network, or the mirror is unreachable (set --mirror or RECOAT_DEBIAN_MIRROR); full log: $logs/debootstrap.log"
     fi
-    die "debootstrap failed twice; full log: $work/debootstrap.log"
+    die "debootstrap failed twice; full log: $logs/debootstrap.log"
   fi
 fi
 # Network configuration as a freshly installed Debian 12 has it: main, updates and security.
@@ -161,25 +172,26 @@ say "bootstrap $(elapsed "$t") ($(du -sm "$root" | cut -f1) MiB)"
 docker_check() {
   local t=$SECONDS
   storage=$(mktemp -d "$work/containers.XXXXXX")
+  echo $$ >"$storage.pid"
   local store=(--root "$storage/root" --runroot "$storage/run" --storage-driver vfs)
   local ctx="$storage/context"
   git clone --quiet --no-hardlinks "$repo" "$ctx" && git -C "$ctx" checkout --quiet --detach "$commit"
   say "docker: importing the fresh root as localhost/recoat-base:bookworm"
   tar -C "$root" --numeric-owner --exclude=./proc/* --exclude=./sys/* --exclude=./dev/* -c . |
     podman "${store[@]}" import --quiet - localhost/recoat-base:bookworm >/dev/null
-  say "docker: building docker/Dockerfile with buildah (chroot isolation); log: $work/buildah.log"
+  say "docker: building docker/Dockerfile with buildah (chroot isolation); log: $logs/buildah.log"
   if ! run_bg buildah "${store[@]}" build --isolation chroot --layers=false \
     --build-arg BASE_IMAGE=localhost/recoat-base:bookworm --build-arg RUNTIME_IMAGE=localhost/recoat-base:bookworm \
-    -f "$ctx/docker/Dockerfile" -t localhost/recoat:fresh-check "$ctx" >"$work/buildah.log" 2>&1; then
-    tail -20 "$work/buildah.log" | sed 's/^/  /' >&2
-    die "docker: the image did not build (full log: $work/buildah.log)"
+    -f "$ctx/docker/Dockerfile" -t localhost/recoat:fresh-check "$ctx" >"$logs/buildah.log" 2>&1; then
+    tail -20 "$logs/buildah.log" | sed 's/^/  /' >&2
+    die "docker: the image did not build (full log: $logs/buildah.log)"
   fi
   say "docker: image built in $(elapsed "$t")"
   local ctr port
   ctr=$(buildah "${store[@]}" from --quiet localhost/recoat:fresh-check)
   port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
   buildah "${store[@]}" run --isolation chroot "$ctr" -- \
-    recoat-server --host 127.0.0.1 --port "$port" --data /data --workers 1 >"$work/server.log" 2>&1 &
+    recoat-server --host 127.0.0.1 --port "$port" --data /data --workers 1 >"$logs/server.log" 2>&1 &
   local server=$!
   local rc=0
   # (a file, not a here-document: a background command's standard input is /dev/null)
@@ -217,8 +229,8 @@ EOF
   kill -TERM "$server" 2>/dev/null || true
   wait "$server" 2>/dev/null || true
   if ((rc)); then
-    tail -20 "$work/server.log" | sed 's/^/  /' >&2
-    die "docker: the job in the image did not succeed (server log: $work/server.log)"
+    tail -20 "$logs/server.log" | sed 's/^/  /' >&2
+    die "docker: the job in the image did not succeed (server log: $logs/server.log)"
   fi
   say "docker $(elapsed "$t") in all"
 }
@@ -251,20 +263,20 @@ for m in "${modes[@]}"; do
       t=$SECONDS
       say "running the README's test command in the root: cd /work/main && bash scripts/test.sh (RECOAT_WITH_PARAVIEW=1)"
       rc=0
-      in_root RECOAT_WITH_PARAVIEW=1 bash -c 'cd /work/main && bash scripts/test.sh' > >(tee "$work/test.log") 2>&1 || rc=$?
+      in_root RECOAT_WITH_PARAVIEW=1 bash -c 'cd /work/main && bash scripts/test.sh' > >(tee "$logs/test.log") 2>&1 || rc=$?
       sleep 1  # let tee write the last lines
-      ((rc == 0)) || die "the README's test command failed in a fresh Debian 12 root (exit $rc; log: $work/test.log)"
-      grep -q "^test.sh: runner.results: ParaView opens" "$work/test.log" ||
-        die "the suite passed but the ParaView check did not run (no 'ParaView opens' line; log: $work/test.log)"
-      say "test command passed in $(elapsed "$t"): $(grep '^test.sh: setup' "$work/test.log" | tail -1)"
+      ((rc == 0)) || die "the README's test command failed in a fresh Debian 12 root (exit $rc; log: $logs/test.log)"
+      grep -q "^test.sh: runner.results: ParaView opens" "$logs/test.log" ||
+        die "the suite passed but the ParaView check did not run (no 'ParaView opens' line; log: $logs/test.log)"
+      say "test command passed in $(elapsed "$t"): $(grep '^test.sh: setup' "$logs/test.log" | tail -1)"
       ;;
     demo)
       t=$SECONDS
       say "running the README's main job in the root: cd /work/main && bash scripts/demo.sh"
       rc=0
-      in_root bash -c 'cd /work/main && bash scripts/demo.sh' >"$work/demo.log" 2>&1 || rc=$?
-      tail -3 "$work/demo.log" | sed 's/^/  /'
-      ((rc == 0)) || die "the README's demo command failed in a fresh Debian 12 root (exit $rc; log: $work/demo.log)"
+      in_root bash -c 'cd /work/main && bash scripts/demo.sh' >"$logs/demo.log" 2>&1 || rc=$?
+      tail -3 "$logs/demo.log" | sed 's/^/  /'
+      ((rc == 0)) || die "the README's demo command failed in a fresh Debian 12 root (exit $rc; log: $logs/demo.log)"
       python3 -c 'import json, sys; m = json.load(open(sys.argv[1])); print("fresh-check: demo metrics: %d particles, packing fraction %.3f" % (m["particles"]["total"], m["packing_fraction"]["mean"]))' \
         "$root/work/main/quick-output/metrics.json" || die "the demo wrote no readable quick-output/metrics.json"
       say "demo command passed in $(elapsed "$t")"

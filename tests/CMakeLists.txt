@@ -81,3 +81,8 @@ target_compile_definitions(recoat_service_tests PRIVATE RECOAT_EXAMPLES="${PROJE
 target_link_libraries(recoat_service_tests PRIVATE recoat_service recoat_flags GTest::gtest_main)
 gtest_discover_tests(recoat_service_tests PROPERTIES LABELS service TIMEOUT 120
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
+# scripts/fresh-check.sh under bad conditions (full disk, stale mount, no network): clear messages,
+# no mount or root left behind. Needs root and mount namespaces, else skipped with the reason.
+add_test(NAME scripts.fresh_check_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_fresh_check.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts.fresh_check_errors PROPERTIES LABELS scripts TIMEOUT 120 SKIP_RETURN_CODE 77)
