@@ -102,7 +102,9 @@ storage="" child=""
 cleanup() {
   local rc=$?
   trap - EXIT INT TERM
-  if [ -n "$child" ] && kill -0 "$child" 2>/dev/null; then kill -TERM "$child" 2>/dev/null; wait "$child" 2>/dev/null || true; fi
+  # unshare ignores SIGINT and SIGTERM while its child runs, and the namespace's PID 1 ignores
+  # them too; SIGKILL to unshare makes --kill-child end PID 1, and with it the whole namespace.
+  if [ -n "$child" ] && kill -0 "$child" 2>/dev/null; then kill -KILL "$child" 2>/dev/null; wait "$child" 2>/dev/null || true; fi
   # Processes chrooted into the root outside our namespaces (buildah run) are ended too.
   for p in /proc/[0-9]*; do
     [ "$(readlink "$p/root" 2>/dev/null)" = "$root" ] && kill -KILL "${p#/proc/}" 2>/dev/null
