@@ -40,8 +40,11 @@ while (($#)); do
 done
 ((${#modes[@]})) || modes=(test)
 
-say() { printf 'fresh-check: %s\n' "$*"; }
-die() { printf 'fresh-check: error: %s\n' "$*" >&2; exit 1; }
+# Messages go to the script's own stdout and stderr (fds 3 and 4), also from a trap that fires
+# while a step's output is redirected to its log.
+exec 3>&1 4>&2
+say() { printf 'fresh-check: %s\n' "$*" >&3; }
+die() { printf 'fresh-check: error: %s\n' "$*" >&4; exit 1; }
 elapsed() { echo "$((SECONDS - $1)) s"; }
 
 [ "$(id -u)" -eq 0 ] || die "needs root (debootstrap, chroot and mounts); run it as root"
@@ -265,7 +268,7 @@ for m in "${modes[@]}"; do
       t=$SECONDS
       say "running the README's test command in the root: cd /work/main && bash scripts/test.sh (RECOAT_WITH_PARAVIEW=1)"
       rc=0
-      in_root RECOAT_WITH_PARAVIEW=1 bash -c 'cd /work/main && bash scripts/test.sh' > >(tee "$logs/test.log") 2>&1 || rc=$?
+      in_root RECOAT_WITH_PARAVIEW=1 bash -c 'cd /work/main && bash scripts/test.sh' > >(trap "" INT TERM; exec tee "$logs/test.log") 2>&1 || rc=$?
       sleep 1  # let tee write the last lines
       ((rc == 0)) || die "the README's test command failed in a fresh Debian 12 root (exit $rc; log: $logs/test.log)"
       grep -q "^test.sh: runner.results: ParaView opens" "$logs/test.log" ||
