@@ -10,7 +10,7 @@
 #   --docker   builds docker/Dockerfile with buildah (chroot isolation) on the bootstrapped root
 #              imported as a local base image, runs recoat-server from the image and a job in it
 #   --rev REV        commit to check (default HEAD; uncommitted changes are never included)
-#   --workdir DIR    where roots are built (default /var/tmp/recoat-fresh; needs ~8 GiB free)
+#   --workdir DIR    where roots are built (default /var/tmp/recoat-fresh; needs 5 GiB free, 7 with --docker)
 #   --cache DIR      downloaded .deb files kept between runs (default /var/cache/recoat-fresh);
 #                    only downloads are cached, every root is bootstrapped and installed anew
 #   --mirror URL     Debian mirror (default $RECOAT_DEBIAN_MIRROR or http://deb.debian.org/debian)
@@ -44,7 +44,15 @@ done
 # while a step's output is redirected to its log.
 exec 3>&1 4>&2
 say() { printf 'fresh-check: %s\n' "$*" >&3; }
-die() { printf 'fresh-check: error: %s\n' "$*" >&4; exit 1; }
+die() {
+  printf 'fresh-check: error: %s\n' "$*" >&4
+  # whatever failed, a full disk is worth saying (apt, the compiler and tests fail obscurely on one)
+  local free_kib
+  free_kib=$(df -Pk "$work" 2>/dev/null | awk 'NR == 2 { print $4 }')
+  [ -z "$free_kib" ] || ((free_kib > 512 * 1024)) ||
+    printf 'fresh-check: error: the disk holding %s is full (%d MiB free)\n' "$work" $((free_kib / 1024)) >&4
+  exit 1
+}
 elapsed() { echo "$((SECONDS - $1)) s"; }
 
 [ "$(id -u)" -eq 0 ] || die "needs root (debootstrap, chroot and mounts); run it as root"
@@ -78,8 +86,9 @@ for old in "$work"/root.* "$work"/containers.*; do
 done
 # logs of the last five runs are kept
 { ls -1dt "$work"/root.*.logs 2>/dev/null || true; } | tail -n +6 | xargs -r rm -rf
-need_kib=$((6 * 1024 * 1024))
-for m in "${modes[@]}"; do [ "$m" = docker ] && need_kib=$((need_kib + 6 * 1024 * 1024)); done
+# Measured: 3.7 GiB at the peak of --docker --test (root, ParaView, build, image store).
+need_kib=$((5 * 1024 * 1024))
+for m in "${modes[@]}"; do [ "$m" = docker ] && need_kib=$((need_kib + 2 * 1024 * 1024)); done
 free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
 ((free_kib >= need_kib)) ||
   die "only $((free_kib / 1024)) MiB free in $work; a fresh root with the build needs about $((need_kib / 1024 / 1024)) GiB (free some space or pass --workdir)"
@@ -120,8 +129,15 @@ cleanup() {
     rm -rf --one-file-system "$root"
   fi
   rm -f "$root.pid"
-  [ -n "$storage" ] && { buildah --root "$storage/root" --runroot "$storage/run" --storage-driver vfs rm --all >/dev/null 2>&1 || true; rm -rf --one-file-system "$storage" "$storage.pid"; }
+  remove_storage
   exit "$rc"
+}
+# The image store of --docker (vfs: plain copies of every layer), gone as soon as the check is.
+remove_storage() {
+  [ -n "$storage" ] || return 0
+  buildah --root "$storage/root" --runroot "$storage/run" --storage-driver vfs rm --all >/dev/null 2>&1 || true
+  rm -rf --one-file-system "$storage" "$storage.pid"
+  storage=""
 }
 trap cleanup EXIT
 trap 'say "interrupted"; exit 130' INT
@@ -148,14 +164,14 @@ bootstrap() {
     >"$logs/debootstrap.log" 2>&1
 }
 if ! bootstrap; then
-  say "debootstrap failed; its last lines:"; tail -5 "$logs/debootstrap.log" | sed 's/^/  /'
+  say "debootstrap failed; its last lines:"; tail -5 "$logs/debootstrap.log" | sed 's/^/  /' >&3
   free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
-  ((free_kib > 512 * 1024)) || die "the disk holding $work is full ($((free_kib / 1024)) MiB free)"
+  ((free_kib > 512 * 1024)) || die "debootstrap failed: no space left in $work"
   say "retrying once in 10 s (a network error passes sometimes)"
   sleep 10
-  rm -rf --one-file-system "$root"; mkdir -p "$root"
+  rm -rf --one-file-system "$root"; mkdir -p "$root"; chmod 755 "$root"
   if ! bootstrap; then
-    tail -5 "$logs/debootstrap.log" | sed 's/^/  /' >&2
+    tail -5 "$logs/debootstrap.log" | sed 's/^/  /' >&4
     if grep -qiE 'resolv|connect|download|release file|Temporary failure|could not' "$logs/debootstrap.log"; then
       die "debootstrap could not download Debian 12 from $mirror twice: no network, or the mirror is unreachable (set --mirror or RECOAT_DEBIAN_MIRROR); full log: $logs/debootstrap.log"
     fi
@@ -237,6 +253,7 @@ EOF
     tail -20 "$logs/server.log" | sed 's/^/  /' >&2
     die "docker: the job in the image did not succeed (server log: $logs/server.log)"
   fi
+  remove_storage
   say "docker $(elapsed "$t") in all"
 }
 for m in "${modes[@]}"; do [ "$m" = docker ] && docker_check; done
@@ -251,6 +268,7 @@ git -C "$root/work/main" checkout --quiet --detach "$commit"
 in_root() {
   in_namespace bash -euc '
     r=$1 cache=$2; shift 2
+    mount --bind "$r" "$r"  # / a mount point, as on a machine: unshare --propagation needs one
     mount -t proc proc "$r/proc"
     mount -t sysfs sysfs "$r/sys"
     mount --bind /dev "$r/dev"
@@ -273,6 +291,9 @@ for m in "${modes[@]}"; do
       ((rc == 0)) || die "the README's test command failed in a fresh Debian 12 root (exit $rc; log: $logs/test.log)"
       grep -q "^test.sh: runner.results: ParaView opens" "$logs/test.log" ||
         die "the suite passed but the ParaView check did not run (no 'ParaView opens' line; log: $logs/test.log)"
+      # A fresh root has everything the set-up installs: a test that skips itself here hides a gap.
+      ! grep -q "(Skipped)" "$logs/test.log" ||
+        die "the suite passed but skipped tests in the fresh root: $(grep -h '(Skipped)\|^test.sh: skipped' "$logs/test.log" | tr -s ' ' | tr '\n' ';')"
       say "test command passed in $(elapsed "$t"): $(grep '^test.sh: setup' "$logs/test.log" | tail -1)"
       ;;
     demo)

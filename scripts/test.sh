@@ -12,5 +12,6 @@ rc=0
 (cd build && ctest --output-on-failure -j 2 --timeout 600) || rc=$?
 # ctest shows a passing test's output only in its log: name the ParaView check's outcome here.
 grep -hE '^ParaView (opens|check skipped)' build/Testing/Temporary/LastTest.log 2>/dev/null | sed 's/^/test.sh: runner.results: /' || true
+grep -h '^skipped (' build/Testing/Temporary/LastTest.log 2>/dev/null | sed 's/^/test.sh: /' || true
 echo "test.sh: setup $((t1 - t0)) s, build $((t2 - t1)) s, tests $((SECONDS - t2)) s; ctest exit code $rc"
 exit "$rc"

@@ -6,7 +6,7 @@
 # usage: test_fresh_check.sh SOURCE_DIR      (exit 77: skipped, with the reason)
 set -uo pipefail
 src=$1
-skip() { echo "skipped: $*"; exit 77; }
+skip() { echo "skipped (fresh-check under bad conditions): $*"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "needs root (mount namespaces)"
 git -C "$src" rev-parse HEAD >/dev/null 2>&1 || skip "$src is not a git checkout"
 unshare --mount --net --propagation private true 2>/dev/null || skip "unshare --mount --net is not permitted here"
