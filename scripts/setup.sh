@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages recoat builds and tests with. Idempotent: only what is
 # missing is installed, so a machine that has everything makes no network request.
-# RECOAT_WITH_PARAVIEW=1 also installs Debian's ParaView (313 packages, 237 MB, about 3 minutes
-# on a fresh machine), with which the suite opens every result sidecar in pvbatch; CI sets it.
+# RECOAT_WITH_PARAVIEW=1 (scripts/test.sh's default) also installs Debian's ParaView (313
+# packages, 237 MB; 86 s measured here, up to 3 min on a busy machine), with which the suite
+# opens every result sidecar in pvbatch.
 set -euo pipefail
 pkgs=(
   build-essential cmake pkg-config git

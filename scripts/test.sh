@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite (ctest). Exits non-zero on any failure.
-# RECOAT_WITH_PARAVIEW=1 (as CI sets it) also installs ParaView and opens every result file in it.
+# It installs ParaView too and opens every result file in it; RECOAT_WITH_PARAVIEW=0 skips that.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export RECOAT_WITH_PARAVIEW=${RECOAT_WITH_PARAVIEW:-1}
 t0=$SECONDS
 bash scripts/setup.sh
 t1=$SECONDS

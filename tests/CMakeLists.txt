@@ -50,8 +50,8 @@ add_test(NAME schemas.contract COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_D
 set_tests_properties(schemas.contract PROPERTIES LABELS schemas TIMEOUT 120)
 
 # Where ParaView is installed, the results test also opens every sidecar in pvbatch. Without it
-# the check is skipped (and says so), unless RECOAT_REQUIRE_PARAVIEW is on: scripts/test.sh turns
-# it on when it installed ParaView (RECOAT_WITH_PARAVIEW=1, as CI does), so there a missing
+# the check is skipped (and says so), unless RECOAT_REQUIRE_PARAVIEW is on: scripts/build.sh turns
+# it on with RECOAT_WITH_PARAVIEW=1 (scripts/test.sh's default, and CI's), so there a missing
 # pvbatch is a configure error, never a silent skip. No pvbatch means no argument at all: an empty
 # one would be taken for a program to start.
 option(RECOAT_REQUIRE_PARAVIEW "Fail configuration when ParaView's pvbatch is not found" OFF)
@@ -63,7 +63,7 @@ elseif(RECOAT_REQUIRE_PARAVIEW)
   message(FATAL_ERROR "RECOAT_REQUIRE_PARAVIEW is on but pvbatch was not found: "
                       "install Debian's paraview and python3-paraview (scripts/setup.sh does with RECOAT_WITH_PARAVIEW=1)")
 else()
-  message(STATUS "pvbatch not found: runner.results skips the ParaView check (RECOAT_WITH_PARAVIEW=1 installs it)")
+  message(STATUS "pvbatch not found: runner.results skips the ParaView check (RECOAT_WITH_PARAVIEW=1 bash scripts/setup.sh installs it)")
 endif()
 add_test(NAME runner.results COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/runner/test_results.py $<TARGET_FILE:recoat>
          ${PROJECT_SOURCE_DIR}/schemas ${recoat_paraview_args})

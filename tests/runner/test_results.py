@@ -93,5 +93,5 @@ with tempfile.TemporaryDirectory() as d:
         assert r.returncode == 0, r.stdout + r.stderr
         print(r.stdout.strip().splitlines()[-1])
     else:
-        print("ParaView check skipped: pvbatch not found (scripts/test.sh with RECOAT_WITH_PARAVIEW=1 installs it)")
+        print("ParaView check skipped: pvbatch not found (scripts/test.sh installs it unless RECOAT_WITH_PARAVIEW=0)")
 print("recoat run results check passed")
