@@ -116,13 +116,7 @@ RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text
 
 }  // namespace
 
-nlohmann::json parse_spec_document(const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
-  }
-}
+nlohmann::json parse_spec_document(const std::string& text) { return parse_json_document(text); }
 
 SpecPlan plan_spec(const nlohmann::json& doc) {
   SpecPlan p;

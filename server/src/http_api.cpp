@@ -2,6 +2,9 @@
 
 #include <httplib.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <fstream>
 #include <regex>
 
@@ -40,9 +43,13 @@ json job_json(const JobRecord& j) {
   return out;
 }
 
+// Text that came from a request (a page token, a name) may hold invalid UTF-8: replaced, never
+// thrown at the client as a 500.
+std::string dump(const json& j) { return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n"; }
+
 void send_json(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(2) + "\n", kJson);
+  res.set_content(dump(body), kJson);
 }
 
 // RFC 9457 problem details, with our list of field errors.
@@ -59,7 +66,7 @@ void send_problem(httplib::Response& res, const httplib::Request& req, int statu
     p["errors"] = list;
   }
   res.status = status;
-  res.set_content(p.dump(2) + "\n", "application/problem+json");
+  res.set_content(dump(p), "application/problem+json");
 }
 
 void send_error(httplib::Response& res, const httplib::Request& req, const ServiceError& e) {
@@ -154,10 +161,23 @@ void HttpApi::routes() {
       what = e.what();
     } catch (...) {
     }
-    log_event("error", {{"path", req.path}, {"what", what}});
-    send_problem(res, req, 500, "internal", "Internal server error", what);
+    // The library's words stay in the log; the client gets an id to quote.
+    static std::atomic<std::uint64_t> next_error{1};
+    const std::string id = "e" + std::to_string(next_error++) + "-" + std::to_string(::getpid());
+    log_event("error", {{"path", req.path}, {"method", req.method}, {"error_id", id}, {"what", what}});
+    send_problem(res, req, 500, "internal", "Internal server error",
+                 "an unexpected error; the server's log has it under error_id " + id);
   });
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    // A method the route does not answer gets 405 before any body is read (or waited for).
+    const std::string allowed = allowed_methods(req.path);
+    const std::string methods = ", " + allowed + (allowed.find("GET") != std::string::npos ? ", HEAD," : ",");
+    if (!allowed.empty() && methods.find(", " + req.method + ",") == std::string::npos) {
+      res.set_header("Allow", allowed);
+      res.set_header("Connection", "close");  // an unread body must not be taken for the next request
+      send_problem(res, req, 405, "", "Method not allowed", req.method + " " + req.path + "; allowed: " + allowed);
+      return httplib::Server::HandlerResponse::Handled;
+    }
     if (config_.token.empty() || req.path == "/v1/health") return httplib::Server::HandlerResponse::Unhandled;
     const std::string expected = "Bearer " + config_.token, got = req.get_header_value("Authorization");
     unsigned diff = got.size() != expected.size();  // compared in full, whatever the first difference

@@ -92,10 +92,9 @@ std::string JobService::new_id() {
 JobService::Submitted JobService::submit(const std::string& body, const std::string& key) {
   json doc;
   try {
-    doc = json::parse(body);
-  } catch (const json::parse_error& e) {
-    throw ServiceError(ServiceError::bad_request, "The body is not JSON", e.what(),
-                       {{"(document)", "not JSON", std::string("a JSON spec object: ") + e.what()}});
+    doc = parse_spec_document(body);
+  } catch (const InvalidScene& e) {  // not JSON, a duplicate key, a number beyond a double
+    throw ServiceError(ServiceError::bad_request, "The body is not a valid JSON spec", describe(e.errors()), e.errors());
   }
   if (!doc.is_object())
     throw ServiceError(ServiceError::bad_request, "The body is not a JSON object", "a spec is a JSON object",

@@ -399,13 +399,7 @@ RecoatingSpec parse_recoating_spec(const json& j) {
 }
 
 RecoatingSpec parse_recoating_spec_text(const std::string& text) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InvalidScene({{"(document)", "not JSON", std::string("valid JSON: ") + e.what()}});
-  }
-  return parse_recoating_spec(j);
+  return parse_recoating_spec(parse_json_document(text));
 }
 
 nlohmann::json layer_metrics_json(const LayerMetrics& m) {

@@ -9,6 +9,11 @@ echo '{"bed": {"length": -1}}' > "$tmp/bad.json"
 set +e; "$recoat" validate "$tmp/bad.json" 2> "$tmp/err"; rc=$?; set -e
 [ "$rc" -eq 2 ] || { echo "bad spec: exit $rc, expected 2"; exit 1; }
 grep -q "bed.length" "$tmp/err" || { echo "bad spec: error does not name bed.length"; cat "$tmp/err"; exit 1; }
+# A duplicate key would silently keep the last value: refused, the second one named by its path.
+echo '{"blade": {"speed": 0.01, "gap": 1e-5, "speed": 0.05}}' > "$tmp/dup.json"
+set +e; "$recoat" validate "$tmp/dup.json" 2> "$tmp/err"; rc=$?; set -e
+[ "$rc" -eq 2 ] || { echo "duplicate key: exit $rc, expected 2"; exit 1; }
+grep -q "blade.speed" "$tmp/err" || { echo "duplicate key: error does not name blade.speed"; cat "$tmp/err"; exit 1; }
 set +e; "$recoat" frobnicate 2> /dev/null; rc=$?; set -e
 [ "$rc" -eq 2 ] || { echo "unknown command: exit $rc"; exit 1; }
 # 8 x 4 x 3 spheres of d = 50 um on a simple cubic lattice: Phi_t0 = pi/6 = 0.5236.

@@ -149,6 +149,28 @@ def test_errors():
         check_problem(status, h, body, ["(document)"])
         status, h, body = s.request("POST", "/v1/jobs", [1, 2], auth)
         assert status == 400
+        # What a JSON library lets through or reports in its own words (issue 15's table): each a
+        # 400 naming the field, no library text (which may quote invalid UTF-8) in the answer.
+        for text, field in (('{"powder": {"particles": 1e999}}', "powder.particles"),
+                            ('{"kind": "recoating", "kind": "packing"}', "kind"),
+                            ('{"powder": {"seed": 1, "seed": 2}}', "powder.seed"),
+                            (b'{"name": "\xff\xfe"}', "(document)"),
+                            ('{"bed":\n  {"length": }}', "(document)")):
+            status, h, body = s.request("POST", "/v1/jobs", text, auth)
+            assert status == 400, (text, status, body)
+            doc = check_problem(status, h, body, [field])
+            assert "json.exception" not in body.decode(), body
+        assert "line 2, column 14" in body.decode(), body  # where the syntax error is
+        status, h, body = s.request("GET", "/v1/jobs?page_token=%00%ff'", headers=auth)
+        assert status == 400, (status, body)
+        check_problem(status, h, body, ["page_token"])
+        t0 = time.time()
+        status, h, body = s.request("PATCH", "/v1/jobs", headers=auth)  # no body, no length: not waited for
+        assert status == 405 and h["allow"] == "GET, POST" and time.time() - t0 < 2, (status, h, time.time() - t0)
+        check_problem(status, h, body)
+        status, h, body = s.request("PUT", "/v1/jobs/0123456789abcdef", "{}", auth)
+        assert status == 405 and h["allow"] == "GET, DELETE", (status, h)
+        assert s.request("HEAD", "/v1/health")[0] == 200
         status, h, body = s.request("POST", "/v1/jobs", tiny(powder__particles=3000), auth)
         assert status == 422
         check_problem(status, h, body, ["powder.particles"])  # this server's limit, named

@@ -86,6 +86,46 @@ TEST(SpecJson, SyntaxErrorIsReportedAsDocumentError) {
   }
 }
 
+// The first error of parse_json_document(text), or none.
+FieldError json_error(const std::string& text) {
+  try {
+    parse_json_document(text);
+  } catch (const InvalidScene& e) {
+    EXPECT_EQ(e.errors().size(), 1u);
+    return e.errors().at(0);
+  }
+  return {};
+}
+
+TEST(SpecJson, DuplicateKeysAreNamedByTheirPath) {
+  EXPECT_EQ(json_error(R"({"kind": "recoating", "kind": "packing"})").field, "kind");
+  EXPECT_EQ(json_error(R"({"powder": {"seed": 1, "particles": 9, "seed": 2}})").field, "powder.seed");
+  EXPECT_EQ(json_error(R"({"walls": [{"name": "a"}, {"name": "b", "shape": {}, "name": "c"}]})").field, "walls[1].name");
+  EXPECT_EQ(json_error(R"({"p": [[1, 2], [3, {"x": 1, "x": 2}]]})").field, "p[1][1].x");
+  // the same key in two objects, or in nested ones, is no duplicate
+  EXPECT_NO_THROW(parse_json_document(R"({"a": {"x": 1}, "b": {"x": 2, "c": {"x": 3}}, "x": [{"x": 1}, {"x": 2}]})"));
+  EXPECT_EQ(parse_json_document(R"({"a": [1, {"b": 2}], "c": 3})")["c"], 3);
+}
+
+TEST(SpecJson, NumbersBeyondADoubleAreNamedByTheirPath) {
+  EXPECT_EQ(json_error(R"({"powder": {"particles": 1e999}})").field, "powder.particles");
+  EXPECT_EQ(json_error(R"({"particles": [{"radius": 1}, {"radius": -1e400}]})").field, "particles[1].radius");
+  EXPECT_EQ(json_error("1e999").field, "(document)");
+}
+
+TEST(SpecJson, SyntaxErrorsGiveLineAndColumnNotTheLibrarysWords) {
+  const FieldError e = json_error("{\"bed\":\n  {\"length\": }}");
+  EXPECT_EQ(e.field, "(document)");
+  EXPECT_NE(e.value.find("line 2, column 14"), std::string::npos) << e.value;
+  // Invalid UTF-8 is refused, and the error itself is valid UTF-8 (it is sent back as JSON).
+  const FieldError u = json_error("{\"name\": \"\xff\xfe\"}");
+  EXPECT_EQ(u.field, "(document)");
+  for (const std::string& s : {u.field, u.value, u.allowed}) {
+    EXPECT_EQ(s.find("json.exception"), std::string::npos) << s;
+    EXPECT_NO_THROW(nlohmann::json(s).dump()) << s;
+  }
+}
+
 TEST(SpecJson, CrossFieldChecksComeFromTheEngine) {
   const auto e = errors_of({{"bed", {{"nominal_thickness", 5e-6}}}, {"blade", {{"gap", 0}}}});
   EXPECT_NE(find(e, "nominal_thickness"), nullptr);

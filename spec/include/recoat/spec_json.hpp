@@ -12,6 +12,11 @@
 
 namespace recoat {
 
+// A spec's text as JSON, strictly: throws InvalidScene naming a duplicate key by its path (the
+// second one), a number beyond the double range by its path, or a syntax error by line and
+// column, never in the JSON library's words.
+nlohmann::json parse_json_document(const std::string& text);
+
 // Throws InvalidScene listing every problem (paths such as "contact.surface_energy").
 RecoatingSpec parse_recoating_spec(const nlohmann::json& spec);
 // Parses text first; a syntax error is reported as field "(document)" with the position.
