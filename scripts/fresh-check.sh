@@ -10,7 +10,7 @@
 #   --docker   builds docker/Dockerfile with buildah (chroot isolation) on the bootstrapped root
 #              imported as a local base image, runs recoat-server from the image and a job in it
 #   --rev REV        commit to check (default HEAD; uncommitted changes are never included)
-#   --workdir DIR    where roots are built (default /var/tmp/recoat-fresh; needs 5 GiB free, 7 with --docker)
+#   --workdir DIR    where roots are built (default /var/tmp/recoat-fresh; needs 5 GiB free)
 #   --cache DIR      downloaded .deb files kept between runs (default /var/cache/recoat-fresh);
 #                    only downloads are cached, every root is bootstrapped and installed anew
 #   --mirror URL     Debian mirror (default $RECOAT_DEBIAN_MIRROR or http://deb.debian.org/debian)
@@ -86,9 +86,9 @@ for old in "$work"/root.* "$work"/containers.*; do
 done
 # logs of the last five runs are kept
 { ls -1dt "$work"/root.*.logs 2>/dev/null || true; } | tail -n +6 | xargs -r rm -rf
-# Measured: 3.7 GiB at the peak of --docker --test (root, ParaView, build, image store).
+# Measured: 2.9 GiB at the peak of --docker --test, in the test (root, ParaView, build); the
+# image store of --docker peaks at 1.5 GiB and is removed before the test starts.
 need_kib=$((5 * 1024 * 1024))
-for m in "${modes[@]}"; do [ "$m" = docker ] && need_kib=$((need_kib + 2 * 1024 * 1024)); done
 free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
 ((free_kib >= need_kib)) ||
   die "only $((free_kib / 1024)) MiB free in $work; a fresh root with the build needs about $((need_kib / 1024 / 1024)) GiB (free some space or pass --workdir)"
