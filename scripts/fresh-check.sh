@@ -47,13 +47,16 @@ say() { printf 'fresh-check: %s\n' "$*" >&3; }
 die() {
   printf 'fresh-check: error: %s\n' "$*" >&4
   # whatever failed, a full disk is worth saying (apt, the compiler and tests fail obscurely on one)
-  local free_kib
-  free_kib=$(df -Pk "$work" 2>/dev/null | awk 'NR == 2 { print $4 }')
-  [ -z "$free_kib" ] || ((free_kib > 512 * 1024)) ||
-    printf 'fresh-check: error: the disk holding %s is full (%d MiB free)\n' "$work" $((free_kib / 1024)) >&4
+  local free
+  free=$(free_kib)
+  [ -z "$free" ] || ((free > 512 * 1024)) ||
+    printf 'fresh-check: error: the disk holding %s is full (%d MiB free)\n' "$work" $((free / 1024)) >&4
   exit 1
 }
 elapsed() { echo "$((SECONDS - $1)) s"; }
+free_kib() { df -Pk "$work" 2>/dev/null | awk 'NR == 2 { print $4 }'; }
+# The commit under test, cloned (not copied: nothing untracked or uncommitted goes along).
+clone_commit() { git clone --quiet --no-hardlinks "$repo" "$1" && git -C "$1" checkout --quiet --detach "$commit"; }
 
 [ "$(id -u)" -eq 0 ] || die "needs root (debootstrap, chroot and mounts); run it as root"
 case "$work" in /*) ;; *) work=$PWD/$work ;; esac
@@ -89,13 +92,18 @@ done
 # Measured: 2.9 GiB at the peak of --docker --test, in the test (root, ParaView, build); the
 # image store of --docker peaks at 1.5 GiB and is removed before the test starts.
 need_kib=$((5 * 1024 * 1024))
-free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
-((free_kib >= need_kib)) ||
-  die "only $((free_kib / 1024)) MiB free in $work; a fresh root with the build needs about $((need_kib / 1024 / 1024)) GiB (free some space or pass --workdir)"
+free=$(free_kib)
+((free >= need_kib)) ||
+  die "only $((free / 1024)) MiB free in $work; a fresh root with the build needs about $((need_kib / 1024 / 1024)) GiB (free some space or pass --workdir)"
 
 # --- host tools: installed here if missing, with a clear word if that cannot be done -----------
 host_tools=(debootstrap:debootstrap unshare:util-linux git:git)
-for m in "${modes[@]}"; do [ "$m" = docker ] && host_tools+=(buildah:buildah podman:podman python3:python3); done
+for m in "${modes[@]}"; do
+  case "$m" in
+    docker) host_tools+=(buildah:buildah podman:podman python3:python3) ;;
+    demo) host_tools+=(python3:python3) ;;  # reads the demo's metrics.json
+  esac
+done
 for t in "${host_tools[@]}"; do
   command -v "${t%%:*}" >/dev/null && continue
   say "${t%%:*} not found; installing Debian's ${t#*:} on this host"
@@ -165,8 +173,7 @@ bootstrap() {
 }
 if ! bootstrap; then
   say "debootstrap failed; its last lines:"; tail -5 "$logs/debootstrap.log" | sed 's/^/  /' >&3
-  free_kib=$(df -Pk "$work" | awk 'NR == 2 { print $4 }')
-  ((free_kib > 512 * 1024)) || die "debootstrap failed: no space left in $work"
+  (($(free_kib) > 512 * 1024)) || die "debootstrap failed: no space left in $work"
   say "retrying once in 10 s (a network error passes sometimes)"
   sleep 10
   rm -rf --one-file-system "$root"; mkdir -p "$root"; chmod 755 "$root"
@@ -196,7 +203,7 @@ docker_check() {
   echo $$ >"$storage.pid"
   local store=(--root "$storage/root" --runroot "$storage/run" --storage-driver vfs)
   local ctx="$storage/context"
-  git clone --quiet --no-hardlinks "$repo" "$ctx" && git -C "$ctx" checkout --quiet --detach "$commit"
+  clone_commit "$ctx"
   say "docker: importing the fresh root as localhost/recoat-base:bookworm"
   tar -C "$root" --numeric-owner --exclude=./proc/* --exclude=./sys/* --exclude=./dev/* -c . |
     podman "${store[@]}" import --quiet - localhost/recoat-base:bookworm >/dev/null
@@ -256,12 +263,12 @@ EOF
   remove_storage
   say "docker $(elapsed "$t") in all"
 }
+# First, whatever the order given: the image's base must be the root as bootstrapped, untouched.
 for m in "${modes[@]}"; do [ "$m" = docker ] && docker_check; done
 
 # --- the README's commands in the root -------------------------------------------------------------
 mkdir -p "$root/work"
-git clone --quiet --no-hardlinks "$repo" "$root/work/main"
-git -C "$root/work/main" checkout --quiet --detach "$commit"
+clone_commit "$root/work/main"
 [ -d "$repo/../shared" ] && cp -a "$repo/../shared" "$root/work/shared"
 
 # Runs a shell command in the root: clean environment, proc/sys/dev mounted, the .deb cache bound.

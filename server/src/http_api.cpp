@@ -144,10 +144,7 @@ void HttpApi::routes() {
     if (res.status == 413)
       send_problem(res, req, 413, "too-large", "Request body too large",
                    "the body exceeds " + std::to_string(config_.max_body_bytes) + " bytes (--max-body-bytes)");
-    else if (res.status == 404 && !allowed_methods(req.path).empty()) {
-      res.set_header("Allow", allowed_methods(req.path));
-      send_problem(res, req, 405, "", "Method not allowed", req.method + " " + req.path + "; allowed: " + allowed_methods(req.path));
-    } else if (res.status == 404)
+    else if (res.status == 404)
       send_problem(res, req, 404, "not-found", "Not found", "no route or resource " + req.method + " " + req.path);
     else
       send_problem(res, req, res.status, "", "HTTP error " + std::to_string(res.status), "");
