@@ -135,8 +135,12 @@ int cmd_plot(int argc, char** argv) {
 
 int cmd_validate(int argc, char** argv) {
   if (argc != 1) return usage();
-  plan_spec(parse_spec_document(read_file(argv[0])));
-  std::printf("%s: valid\n", argv[0]);
+  const SpecPlan p = plan_spec(parse_spec_document(read_file(argv[0])));
+  // The plan is what a server's cost limits are held against (--max-particle-steps, --max-simulated-time).
+  std::printf("%s: valid (%s: %zu particles, time step %.3g s, at most %.3g steps = %.3g particle-steps, "
+              "%.3g s simulated)\n",
+              argv[0], p.kind.c_str(), p.particles, p.time_step, p.max_steps, p.max_particle_steps,
+              p.max_simulated_time);
   return 0;
 }
 

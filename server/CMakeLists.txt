@@ -17,7 +17,7 @@ add_library(recoat_service STATIC src/job_store.cpp src/job_service.cpp src/log.
 target_include_directories(recoat_service PUBLIC src)
 target_link_libraries(recoat_service PUBLIC recoat::pipeline recoat::common SQLite::SQLite3 Threads::Threads PRIVATE recoat_flags)
 
-add_executable(recoat-server src/main.cpp src/http_api.cpp ${embedded})
+add_executable(recoat-server src/main.cpp src/http_api.cpp src/connections.cpp ${embedded})
 target_include_directories(recoat-server PRIVATE src)
 target_compile_definitions(recoat-server PRIVATE RECOAT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(recoat-server PRIVATE recoat_service PkgConfig::HTTPLIB recoat_flags)

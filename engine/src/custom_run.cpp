@@ -1,16 +1,33 @@
 #include "recoat/custom_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace recoat {
 
-CustomResult run_custom(const CustomSpec& spec, const std::function<bool(double)>& progress) {
+namespace {
+
+void validate_run(const CustomSpec& spec) {
   std::vector<FieldError> errors;
   if (!(spec.duration > 0 && std::isfinite(spec.duration))) errors.push_back({"duration", std::to_string(spec.duration), "> 0 [s]"});
   if (!(spec.snapshot_interval >= 0 && std::isfinite(spec.snapshot_interval)))
     errors.push_back({"output.interval", std::to_string(spec.snapshot_interval), ">= 0 [s]"});
   if (!errors.empty()) throw InvalidScene(std::move(errors));
+}
+
+}  // namespace
+
+RunPlan plan_custom(const CustomSpec& spec) {
+  validate_run(spec);
+  if (auto errors = validate(spec.scene, spec.options); !errors.empty()) throw InvalidScene(std::move(errors));
+  const double dt = planned_time_step(spec.scene, spec.options);
+  const double steps = std::max(0.0, std::round(spec.duration / dt));
+  return {dt, steps, steps * dt};
+}
+
+CustomResult run_custom(const CustomSpec& spec, const std::function<bool(double)>& progress) {
+  validate_run(spec);
   Simulation sim(spec.scene, spec.options);
   CustomResult out;
   out.time_step = sim.time_step();
@@ -26,7 +43,10 @@ CustomResult run_custom(const CustomSpec& spec, const std::function<bool(double)
   frame();
   for (std::uint64_t done = 0; done < total;) {
     const std::uint64_t n = std::min(every, total - done);
-    sim.run(n);
+    // Progress (and with it cancelling) every 1000 steps, not only at the frames.
+    sim.run(n, [&](const Progress& p) {
+      return !progress || p.step == p.total || progress(double(done + p.step) / double(total));
+    });
     done += n;
     frame();
     if (progress && !progress(double(done) / double(total))) throw Cancelled();

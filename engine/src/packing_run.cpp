@@ -28,9 +28,12 @@ std::vector<FieldError> validate(const PackingSpec& s) {
   return e;
 }
 
-PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)>& progress) {
-  if (auto e = validate(s); !e.empty()) throw InvalidScene(std::move(e));
-  const auto radii = sample_radii(s.size_distribution, s.particles, s.seed);
+namespace {
+
+constexpr std::uint64_t kSettleChunk = 500;  // steps between settle checks
+
+// The box on its substrate with the particles (of a valid spec) on a grid above it.
+Scene packing_scene(const PackingSpec& s, const std::vector<double>& radii) {
   // Start about ten layers high at most per column height: wider boxes pour lower.
   const double pitch = s.size_distribution.max_diameter * 1.05;
   const double per_layer = std::floor(s.box_length / pitch) * std::floor(s.box_width / pitch);
@@ -46,6 +49,23 @@ PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)
   scene.particles = place_on_grid(radii, Vec3::Zero(), Vec3(s.box_length, s.box_width, height), 0.05, 1.0, s.seed);
   if (scene.particles.size() < s.particles)
     throw InvalidScene({{"powder.particles", std::to_string(s.particles), "fewer: the starting grid is full"}});
+  return scene;
+}
+
+}  // namespace
+
+RunPlan plan_packing(const PackingSpec& s) {
+  if (auto e = validate(s); !e.empty()) throw InvalidScene(std::move(e));
+  const Scene scene = packing_scene(s, sample_radii(s.size_distribution, s.particles, s.seed));
+  const double dt = planned_time_step(scene, s.options), chunk = double(kSettleChunk);
+  const double steps = std::ceil(std::floor(s.max_settle_time / dt) / chunk) * chunk;
+  return {dt, steps, steps * dt};
+}
+
+PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)>& progress) {
+  if (auto e = validate(s); !e.empty()) throw InvalidScene(std::move(e));
+  const auto radii = sample_radii(s.size_distribution, s.particles, s.seed);
+  Scene scene = packing_scene(s, radii);
   Simulation sim(std::move(scene), s.options);
   PackingResult out;
   out.time_step = sim.time_step();
@@ -53,7 +73,7 @@ PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)
   double mass = 0;
   for (double r : radii) mass += 4.0 / 3.0 * std::numbers::pi * r * r * r * s.material.density;
   const auto limit = static_cast<std::uint64_t>(s.max_settle_time / sim.time_step());
-  for (std::uint64_t done = 0;; done += 500) {
+  for (std::uint64_t done = 0;; done += kSettleChunk) {
     const Diagnostics d = sim.diagnostics();
     const double rms = std::sqrt(2 * (d.kinetic_translational + d.kinetic_rotational) / mass);
     if (done > 0 && rms < s.settle_speed) break;
@@ -62,7 +82,7 @@ PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)
       break;
     }
     if (progress && !progress(std::min(0.99, double(done) / limit))) throw Cancelled();
-    sim.run(500);
+    sim.run(kSettleChunk);
   }
   out.particles = sim.snapshot();
   const auto& p = out.particles;

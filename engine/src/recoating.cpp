@@ -39,6 +39,27 @@ Layout layout(const RecoatingSpec& s, double particle_volume) {
   return l;
 }
 
+// A settle runs in chunks of this many steps until the rms speed is low or
+// floor(max_settle_time / dt) steps are done or passed.
+constexpr std::uint64_t kSettleChunk = 500;
+
+// The blade's path: from its parked place left of the reservoir to past the right bed wall.
+double blade_travel(const RecoatingSpec& s, const Layout& l) {
+  return (s.bed_length + l.w + s.blade_travel_past_bed) - (l.xr0 - s.blade_thickness);
+}
+
+double particle_volume(const std::vector<Particle>& particles) {
+  double v = 0;
+  for (const auto& p : particles) v += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3);
+  return v;
+}
+
+void require_all_placed(const Scene& scene, const RecoatingSpec& s) {
+  if (scene.particles.size() < s.particles)
+    throw InvalidScene({{"particles", std::to_string(s.particles),
+                         "<= " + std::to_string(scene.particles.size()) + " (the reservoir grid is full)"}});
+}
+
 Box y_box(double x0, double x1, double z0, double z1, double width) {
   return Box{Vec3(x0, -width, z0), Vec3(x1, 2 * width, z1)};  // spans the periodic y range
 }
@@ -213,14 +234,27 @@ std::string settling_key(const RecoatingSpec& s) {
   return o.str();
 }
 
+RunPlan plan_recoating(const RecoatingSpec& s) {
+  const Scene scene = recoating_scene(s);
+  require_all_placed(scene, s);
+  const Layout l = layout(s, particle_volume(scene.particles));
+  // The whole scene has every law of the reservoir-only one, so its step is the smaller of the two.
+  const double dt = planned_time_step(scene, s.options);
+  const double chunk = double(kSettleChunk);
+  const double settle = std::ceil(std::floor(s.max_settle_time / dt) / chunk) * chunk;
+  // The automatic dose lifts the settled powder's top, somewhere above the domain floor, to
+  // the bed edges and then by 1.5 layers.
+  const double dose = s.dose > 0 ? s.dose : -l.z_min + 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
+  const double steps =
+      3 * settle + std::ceil(dose / (s.piston_speed * dt)) + std::ceil(blade_travel(s, l) / (s.blade_speed * dt));
+  return {dt, steps, steps * dt};
+}
+
 RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store) {
   Scene scene = recoating_scene(s);
-  double volume = 0;
-  for (const auto& p : scene.particles) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3);
+  const double volume = particle_volume(scene.particles);
   const Layout l = layout(s, volume);
-  if (scene.particles.size() < s.particles)
-    throw InvalidScene({{"particles", std::to_string(s.particles),
-                         "<= " + std::to_string(scene.particles.size()) + " (the reservoir grid is full)"}});
+  require_all_placed(scene, s);
   RecoatingResult out;
   out.particles_total = scene.particles.size();
   // Timed snapshots inside the first settle exist only where it is computed: no cache then.
@@ -275,7 +309,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   };
   // Steps expected per stage for the overall fraction: settles start at max_settle_time / 4 and
   // later ones take the first settle's count; dose and spread are set when they are computed.
-  const double travel = (s.bed_length + l.w + s.blade_travel_past_bed) - (l.xr0 - s.blade_thickness);
+  const double travel = blade_travel(s, l);
   double expected[kStages] = {0.25 * s.max_settle_time / dt, 0.0, 0.25 * s.max_settle_time / dt,
                               travel / (s.blade_speed * dt), 0.25 * s.max_settle_time / dt};
   expected[1] = 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length / (s.piston_speed * dt);
@@ -298,7 +332,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   auto settle = [&](const char* name) {
     stage_name = name;
     const std::uint64_t at_start = sim->steps_done();
-    const std::uint64_t chunk = 500, limit = static_cast<std::uint64_t>(s.max_settle_time / dt);
+    const std::uint64_t chunk = kSettleChunk, limit = static_cast<std::uint64_t>(s.max_settle_time / dt);
     const double start = std::max(rms_speed(*sim, s.material.density), 10 * s.settle_speed);
     for (std::uint64_t done = 0;; done += chunk) {
       const double v = rms_speed(*sim, s.material.density);

@@ -63,7 +63,7 @@ Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(
     r_max = std::max(r_max, r);
   }
   dt_crit = detail::critical_time_step(scene);
-  dt = opt.time_step > 0.0 ? opt.time_step : dt_crit * (opt.time_step_factor / 0.2);
+  dt = planned_time_step(scene, opt);
   skin = detail::effective_skin(scene, opt);
   pair_extra = field.pair_law.reach() + skin;
   wake_distance = opt.sleep.wake_distance > 0 ? opt.sleep.wake_distance : 2.0 * r_max + skin;
@@ -471,6 +471,10 @@ void Simulation::run(std::uint64_t steps, const ProgressCallback& callback, std:
 }
 
 double Simulation::time() const { return impl_->time; }
+double planned_time_step(const Scene& scene, const SimulationOptions& opt) {
+  return opt.time_step > 0.0 ? opt.time_step : detail::critical_time_step(scene) * (opt.time_step_factor / 0.2);
+}
+
 double Simulation::time_step() const { return impl_->dt; }
 double Simulation::critical_time_step() const { return impl_->dt_crit; }
 std::uint64_t Simulation::steps_done() const { return impl_->steps; }

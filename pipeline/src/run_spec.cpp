@@ -32,14 +32,6 @@ std::string line(const char* fmt, auto... args) {
   return std::string(buf) + "\n";
 }
 
-// The process lasts at most three settles, the dose and the blade's travel (recoating.cpp).
-double recoating_time_bound(const RecoatingSpec& s) {
-  const double dose = s.dose > 0 ? s.dose : 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
-  const double travel = s.bed_length + 2 * s.wall_thickness + s.blade_travel_past_bed + s.reservoir_length +
-                        s.blade_thickness;
-  return 3 * s.max_settle_time + dose / s.piston_speed + travel / s.blade_speed;
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -122,19 +114,24 @@ SpecPlan plan_spec(const nlohmann::json& doc) {
   SpecPlan p;
   p.kind = spec_kind(doc);
   if (doc.is_object() && doc.contains("name") && doc["name"].is_string()) p.name = doc["name"].get<std::string>();
+  RunPlan run;
   if (p.kind == "custom") {
     const CustomSpec s = parse_custom_spec(doc);
     p.particles = s.scene.particles.size();
-    p.max_simulated_time = s.duration;
+    run = plan_custom(s);
   } else if (p.kind == "packing") {
     const PackingSpec s = parse_packing_spec(doc);
     p.particles = s.particles;
-    p.max_simulated_time = s.max_settle_time;
+    run = plan_packing(s);
   } else {
     const RecoatingSpec s = parse_recoating_spec(doc);
     p.particles = s.particles;
-    p.max_simulated_time = recoating_time_bound(s);
+    run = plan_recoating(s);
   }
+  p.time_step = run.time_step;
+  p.max_steps = run.max_steps;
+  p.max_simulated_time = run.max_simulated_time;
+  p.max_particle_steps = double(p.particles) * run.max_steps;
   return p;
 }
 

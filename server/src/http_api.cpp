@@ -8,6 +8,7 @@
 #include <fstream>
 #include <regex>
 
+#include "connections.hpp"
 #include "embedded_files.hpp"
 #include "log.hpp"
 
@@ -111,7 +112,7 @@ std::string allowed_methods(const std::string& path) {
 }  // namespace
 
 HttpApi::HttpApi(JobService& service, HttpConfig config)
-    : service_(service), config_(std::move(config)), http_(std::make_unique<httplib::Server>()) {
+    : service_(service), config_(std::move(config)), http_(std::make_unique<BoundedServer>(config_.connections)) {
   routes();
 }
 
@@ -126,8 +127,8 @@ int HttpApi::bind() {
   return port;
 }
 
-void HttpApi::serve() { http_->listen_after_bind(); }
-void HttpApi::stop() { http_->stop(); }
+void HttpApi::serve() { http_->serve(); }
+void HttpApi::stop() { http_->stop_serving(); }
 
 void HttpApi::routes() {
   httplib::Server& s = *http_;
@@ -141,7 +142,11 @@ void HttpApi::routes() {
   });
   s.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty() || res.content_length_ > 0) return httplib::Server::HandlerResponse::Unhandled;
-    if (res.status == 413)
+    if (res.status == 400 && request_timed_out())
+      send_problem(res, req, 408, "request-timeout", "Request timeout",
+                   "the request's line, headers and body did not arrive within " +
+                       std::to_string(config_.connections.request_timeout.count()) + " ms (--request-timeout)");
+    else if (res.status == 413)
       send_problem(res, req, 413, "too-large", "Request body too large",
                    "the body exceeds " + std::to_string(config_.max_body_bytes) + " bytes (--max-body-bytes)");
     else if (res.status == 404)
@@ -216,7 +221,11 @@ void HttpApi::routes() {
                 {{"max_queue", k.max_queue},
                  {"max_particles", k.max_particles},
                  {"max_simulated_time", k.max_simulated_time},
-                 {"max_body_bytes", config_.max_body_bytes}}}});
+                 {"max_particle_steps", k.max_particle_steps},
+                 {"max_run_seconds", k.max_run_seconds},
+                 {"max_body_bytes", config_.max_body_bytes},
+                 {"max_connections", config_.connections.max_connections},
+                 {"request_timeout", config_.connections.request_timeout.count() / 1000.0}}}});
   });
   s.Get("/v1/openapi.json", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(openapi_document(), kJson);

@@ -116,6 +116,17 @@ JobService::Submitted JobService::submit(const std::string& body, const std::str
     limits.push_back({plan.kind == "custom" ? "duration" : "process",
                       "up to " + number(plan.max_simulated_time) + " s of simulated time",
                       "at most " + number(config_.max_simulated_time) + " s on this server (--max-simulated-time)"});
+  if (!(plan.max_particle_steps <= config_.max_particle_steps)) {  // NaN is over, too
+    // Named where the user can lower it: the time step if the spec sets one, else the particles.
+    const bool own_step = doc.contains("numerics") && doc["numerics"].is_object() &&
+                          doc["numerics"].contains("time_step") && doc["numerics"]["time_step"] != 0;
+    limits.push_back({own_step ? "numerics.time_step" : (plan.kind == "custom" ? "particles" : "powder.particles"),
+                      std::to_string(plan.particles) + " particles x up to " + number(plan.max_steps) + " steps of " +
+                          number(plan.time_step) + " s = " + number(plan.max_particle_steps) + " particle-steps",
+                      "at most " + number(config_.max_particle_steps) +
+                          " particle-steps on this server (--max-particle-steps): this job plans " +
+                          number(plan.max_particle_steps / config_.max_particle_steps) + " times as much"});
+  }
   if (!limits.empty())
     throw ServiceError(ServiceError::invalid_spec, "The job exceeds this server's limits", describe(limits), limits);
 
@@ -273,7 +284,9 @@ void JobService::run_job(JobRecord job) {
   const fs::path partial = config_.data_dir / "jobs" / (job.id + ".partial"), folder = job_folder(job.id);
   std::error_code ec;
   fs::remove_all(partial, ec);
-  auto last_save = std::chrono::steady_clock::now();
+  const auto started = std::chrono::steady_clock::now();
+  const auto deadline = started + std::chrono::duration<double>(config_.max_run_seconds);
+  auto last_save = started;
   try {
     const RunOutcome o =
         run_spec(json::parse(job.spec), job.spec, partial, config_.job_threads, [&](const RunProgress& p) {
@@ -286,7 +299,8 @@ void JobService::run_job(JobRecord job) {
             store_.save_progress(job.id, p.overall, p.stage);
             last_save = std::chrono::steady_clock::now();
           }
-          return !r->cancel;
+          if (std::chrono::steady_clock::now() > deadline) r->timed_out = true;
+          return !r->cancel && !r->timed_out;
         }, config_.data_dir / "settled-beds", config_.settled_beds_max_bytes);
     job.files = manifest_of(partial).dump();
     fs::remove_all(folder, ec);
@@ -301,6 +315,15 @@ void JobService::run_job(JobRecord job) {
     return;
   } catch (const Cancelled&) {
     fs::remove_all(partial, ec);
+    if (r->timed_out && !r->interrupted && !r->cancel) {
+      std::lock_guard lock(r->mutex);
+      job.finished = utc_now_iso8601();
+      transition(job, JobState::failed,
+                 "stopped after " + number(config_.max_run_seconds) +
+                     " s of wall-clock time, this server's limit for one run (--max-run-seconds), at " +
+                     number(100 * r->progress) + " % (" + r->stage + ")");
+      return;
+    }
     if (r->interrupted) {
       job.progress = 0;
       job.stage.clear();

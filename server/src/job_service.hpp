@@ -36,6 +36,10 @@ struct ServiceConfig {
   std::size_t max_queue = 64;        // queued jobs; more submissions are refused (retry later)
   std::size_t max_particles = 100000;
   double max_simulated_time = 5.0;   // [s] upper bound of a job's simulated time
+  // Planned work, particles x the bound of the steps at the time step the run will use: 1e11 is
+  // five paper-scale runs at 4 gamma_0 (2.0e10 each), about 2 h on 2 cores.
+  double max_particle_steps = 1e11;
+  double max_run_seconds = 21600;    // [s] wall clock of one run before it is failed
   int max_attempts = 3;
   std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes;  // DATA/settled-beds/
 };
@@ -91,6 +95,7 @@ class JobService {
   struct Running {
     std::atomic<bool> cancel{false};
     std::atomic<bool> interrupted{false};  // by stop(): re-queue rather than cancel
+    std::atomic<bool> timed_out{false};    // past max_run_seconds: fail rather than cancel
     std::mutex mutex;
     double progress = 0.0;
     std::string stage;

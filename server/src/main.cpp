@@ -2,6 +2,8 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -27,7 +29,11 @@ const char* kUsage =
     "  --max-queue N            queued jobs before submissions get 503 (default 64)\n"
     "  --max-particles N        largest job accepted (default 100000)\n"
     "  --max-simulated-time S   longest simulated time accepted [s] (default 5)\n"
+    "  --max-particle-steps N   largest planned work, particles x steps (default 1e11)\n"
+    "  --max-run-seconds S      wall-clock limit of one run [s] (default 21600)\n"
     "  --max-body-bytes N       largest request body (default 1048576)\n"
+    "  --max-connections N      connections served at once, each on its own thread (default 256)\n"
+    "  --request-timeout S      a request's line, headers and body arrive within S s (default 10)\n"
     "  --max-attempts N         runs of a job cut short by restarts before it fails (default 3)\n"
     "  --max-cache-mb N         settled-bed cache DATA/settled-beds, least recently used beds\n"
     "                           evicted beyond N MiB (default 1024)\n"
@@ -79,6 +85,11 @@ int main(int argc, char** argv) {
       else if (k == "--max-queue") service.max_queue = static_cast<std::size_t>(integer(k, v, 1, 1000000));
       else if (k == "--max-particles") service.max_particles = static_cast<std::size_t>(integer(k, v, 1, 100000000));
       else if (k == "--max-simulated-time") service.max_simulated_time = real(k, v, 0, 1e6);
+      else if (k == "--max-particle-steps") service.max_particle_steps = real(k, v, 0, 1e18);
+      else if (k == "--max-run-seconds") service.max_run_seconds = real(k, v, 0, 1e7);
+      else if (k == "--max-connections") http.connections.max_connections = static_cast<int>(integer(k, v, 1, 10000));
+      else if (k == "--request-timeout")
+        http.connections.request_timeout = std::chrono::milliseconds(std::llround(1000 * real(k, v, 0, 3600)));
       else if (k == "--max-body-bytes") http.max_body_bytes = static_cast<std::size_t>(integer(k, v, 1024, 1LL << 30));
       else if (k == "--max-attempts") service.max_attempts = static_cast<int>(integer(k, v, 1, 100));
       else if (k == "--max-cache-mb")

@@ -29,6 +29,8 @@ struct CustomResult {
   int threads = 0;
 };
 
+// The run's time step and its steps and simulated time. Validates the spec and its scene.
+RunPlan plan_custom(const CustomSpec& spec);
 // progress(fraction) returning false cancels (throws Cancelled).
 CustomResult run_custom(const CustomSpec& spec, const std::function<bool(double)>& progress = {});
 

@@ -43,6 +43,8 @@ struct PackingResult {
 };
 
 std::vector<FieldError> validate(const PackingSpec& spec);
+// The settle's time step and upper bounds of its steps and simulated time. Validates the spec.
+RunPlan plan_packing(const PackingSpec& spec);
 // progress(fraction) returning false cancels (throws Cancelled).
 PackingResult run_packing(const PackingSpec& spec, const std::function<bool(double)>& progress = {});
 

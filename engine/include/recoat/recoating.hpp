@@ -138,6 +138,9 @@ double paper_stiffness(double surface_energy);
 std::vector<FieldError> validate(const RecoatingSpec& spec);
 // The scene at the start of the process (particles on their grid above the piston).
 Scene recoating_scene(const RecoatingSpec& spec);
+// The process's time step and upper bounds of its steps and simulated time: three settles that
+// all reach max_settle_time, the largest dose and the blade's whole travel. Validates the spec.
+RunPlan plan_recoating(const RecoatingSpec& spec);
 // Runs the whole process. Throws InvalidScene, UnstableRun or Cancelled. With a store, the
 // first settle is loaded from it when present and saved to it when computed; a run is the same
 // either way (the process always continues from the settled bed's particle state; contact

@@ -47,6 +47,19 @@ struct RemovedParticle {
   double time = 0.0;  // [s] when it left the domain
 };
 
+// The time step a Simulation of this scene with these options uses, known before it is built
+// (the server's cost limit plans with it).
+double planned_time_step(const Scene& scene, const SimulationOptions& options);
+
+// What a run will cost, known before it starts: its time step and upper bounds of its steps
+// and simulated time, whatever its settles do. Each scene kind plans its own (plan_recoating,
+// plan_packing, plan_custom).
+struct RunPlan {
+  double time_step = 0.0;           // [s]
+  double max_steps = 0.0;           // a double: a tiny step can ask for more than 2^64
+  double max_simulated_time = 0.0;  // [s]
+};
+
 class Simulation {
  public:
   explicit Simulation(Scene scene, SimulationOptions options = {});

@@ -20,9 +20,13 @@ struct SpecPlan {
   std::string kind;             // "recoating", "packing" or "custom"
   std::string name;             // the spec's "name" (may be empty)
   std::size_t particles = 0;    // particles the run starts with
+  double time_step = 0.0;       // [s] the step the run will use
+  double max_steps = 0.0;       // upper bound of its steps
   double max_simulated_time = 0.0;  // [s] upper bound of the simulated time
+  double max_particle_steps = 0.0;  // particles x max_steps: the work, for the cost limit
 };
-// Parses and validates the spec (throws InvalidScene naming every bad field).
+// Parses and validates the spec (throws InvalidScene naming every bad field) and plans its run
+// (the engine's plan_recoating, plan_packing, plan_custom).
 SpecPlan plan_spec(const nlohmann::json& doc);
 // Parses text to JSON; a syntax error is an InvalidScene on field "(document)".
 nlohmann::json parse_spec_document(const std::string& text);
