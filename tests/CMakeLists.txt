@@ -17,6 +17,7 @@ add_executable(recoat_engine_tests
   engine/test_sleep.cpp
   engine/test_settled_bed.cpp
   engine/test_coulomb_spring.cpp
+  engine/test_run_plan.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
 # A few tests hold internal pieces (contact sub-models) to their invariants directly.

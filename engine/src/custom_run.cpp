@@ -23,7 +23,7 @@ RunPlan plan_custom(const CustomSpec& spec) {
   if (auto errors = validate(spec.scene, spec.options); !errors.empty()) throw InvalidScene(std::move(errors));
   const double dt = planned_time_step(spec.scene, spec.options);
   const double steps = std::max(0.0, std::round(spec.duration / dt));
-  return {dt, steps, steps * dt};
+  return RunPlan::of(dt, steps);
 }
 
 CustomResult run_custom(const CustomSpec& spec, const std::function<bool(double)>& progress) {

@@ -59,7 +59,7 @@ RunPlan plan_packing(const PackingSpec& s) {
   const Scene scene = packing_scene(s, sample_radii(s.size_distribution, s.particles, s.seed));
   const double dt = planned_time_step(scene, s.options), chunk = double(kSettleChunk);
   const double steps = std::ceil(std::floor(s.max_settle_time / dt) / chunk) * chunk;
-  return {dt, steps, steps * dt};
+  return RunPlan::of(dt, steps);
 }
 
 PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)>& progress) {

@@ -247,7 +247,7 @@ RunPlan plan_recoating(const RecoatingSpec& s) {
   const double dose = s.dose > 0 ? s.dose : -l.z_min + 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
   const double steps =
       3 * settle + std::ceil(dose / (s.piston_speed * dt)) + std::ceil(blade_travel(s, l) / (s.blade_speed * dt));
-  return {dt, steps, steps * dt};
+  return RunPlan::of(dt, steps);
 }
 
 RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store) {

@@ -18,6 +18,7 @@ namespace recoat::server {
 namespace {
 
 thread_local bool timed_out = false;  // the current request's deadline passed while reading
+thread_local bool close_after = false;  // close_after_this_request() was called
 
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
@@ -108,6 +109,7 @@ constexpr milliseconds kPollSlice{100};  // how often blocked waits look at the 
 }  // namespace
 
 bool request_timed_out() { return timed_out; }
+void close_after_this_request() { close_after = true; }
 
 BoundedServer::~BoundedServer() {
   stop_serving();
@@ -181,10 +183,10 @@ void BoundedServer::serve_connection(int sock) {
         arrived = ready(sock, POLLIN, std::min(kPollSlice, limits_.idle_timeout - idle));
       if (!arrived) break;
       stream.set_deadline(Clock::now() + limits_.request_timeout);
-      timed_out = false;
+      timed_out = close_after = false;
       const bool last = served + 1 == limits_.max_requests_per_connection || stopping_;
       bool closed = false;
-      if (!process_request(stream, last, closed, no_setup) || closed) break;
+      if (!process_request(stream, last, closed, no_setup) || closed || close_after) break;
     }
   } catch (const std::exception& e) {  // the handlers catch their own; this is httplib's or ours
     log_event("error", {{"where", "connection"}, {"what", e.what()}});

@@ -25,6 +25,9 @@ namespace recoat::server {
 // True in a handler (the error handler, say) when this thread's request ran out of
 // request_timeout while it was being read.
 bool request_timed_out();
+// Ends this thread's connection after the current response: its framing cannot be trusted (a
+// malformed request) or its body was never read (a request refused before it).
+void close_after_this_request();
 
 class BoundedServer : public httplib::Server {
  public:

@@ -19,6 +19,7 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kJson = "application/json";
+constexpr std::size_t kMaxHeaders = 100;  // header fields in one request
 
 json job_json(const JobRecord& j) {
   auto or_null = [](const std::string& s) { return s.empty() ? json(nullptr) : json(s); };
@@ -62,9 +63,13 @@ void send_problem(httplib::Response& res, const httplib::Request& req, int statu
             {"detail", detail},
             {"instance", req.path}};
   if (!fields.empty()) {
+    // A spec of 60,000 unknown keys must not buy a 30 MB answer: the first kMaxListed are listed.
+    constexpr std::size_t kMaxListed = 50;
     json list = json::array();
-    for (const auto& f : fields) list.push_back({{"field", f.field}, {"value", f.value}, {"allowed", f.allowed}});
+    for (std::size_t i = 0; i < fields.size() && i < kMaxListed; ++i)
+      list.push_back({{"field", fields[i].field}, {"value", fields[i].value}, {"allowed", fields[i].allowed}});
     p["errors"] = list;
+    if (fields.size() > kMaxListed) p["errors_not_listed"] = fields.size() - kMaxListed;
   }
   res.status = status;
   res.set_content(dump(p), "application/problem+json");
@@ -74,7 +79,7 @@ void send_error(httplib::Response& res, const httplib::Request& req, const Servi
   static const std::map<ServiceError::Kind, std::pair<int, const char*>> map = {
       {ServiceError::bad_request, {400, "bad-request"}}, {ServiceError::invalid_spec, {422, "invalid-spec"}},
       {ServiceError::conflict, {409, "conflict"}},       {ServiceError::queue_full, {503, "queue-full"}},
-      {ServiceError::not_found, {404, "not-found"}},     {ServiceError::not_ready, {409, "not-ready"}}};
+      {ServiceError::not_found, {404, "not-found"}},     {ServiceError::not_ready, {409, "not-ready"}},};
   const auto [status, slug] = map.at(e.kind);
   if (e.kind == ServiceError::queue_full) res.set_header("Retry-After", "5");
   send_problem(res, req, status, slug, e.title, e.what(), e.fields);
@@ -141,6 +146,10 @@ void HttpApi::routes() {
                           {"bytes", res.body.size()}});
   });
   s.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
+    if (res.status == 400 || res.status == 408 || res.status == 413 || res.status == 414 || res.status == 431) {
+      res.set_header("Connection", "close");  // after a malformed request, the next one's start is unknown
+      close_after_this_request();
+    }
     if (!res.body.empty() || res.content_length_ > 0) return httplib::Server::HandlerResponse::Unhandled;
     if (res.status == 400 && request_timed_out())
       send_problem(res, req, 408, "request-timeout", "Request timeout",
@@ -151,6 +160,10 @@ void HttpApi::routes() {
                    "the body exceeds " + std::to_string(config_.max_body_bytes) + " bytes (--max-body-bytes)");
     else if (res.status == 404)
       send_problem(res, req, 404, "not-found", "Not found", "no route or resource " + req.method + " " + req.path);
+    else if (res.status == 400)
+      send_problem(res, req, 400, "bad-request", "Unreadable request",
+                   "the request could not be read: a malformed request line, header or chunked body, or a "
+                   "header line longer than 8192 bytes");
     else
       send_problem(res, req, res.status, "", "HTTP error " + std::to_string(res.status), "");
     return httplib::Server::HandlerResponse::Handled;
@@ -171,15 +184,34 @@ void HttpApi::routes() {
                  "an unexpected error; the server's log has it under error_id " + id);
   });
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    // A method the route does not answer gets 405 before any body is read (or waited for).
+    // Refusals before any body is read (or waited for); the connection then closes, so that an
+    // unread body is never taken for the next request.
+    auto refuse = [&](int status, const char* slug, const char* title, const std::string& detail,
+                      std::vector<FieldError> fields = {}) {
+      res.set_header("Connection", "close");
+      close_after_this_request();
+      send_problem(res, req, status, slug, title, detail, fields);
+      return httplib::Server::HandlerResponse::Handled;
+    };
+    if (req.headers.size() > kMaxHeaders)
+      return refuse(431, "too-many-headers", "Request header fields too large",
+                    std::to_string(req.headers.size()) + " header fields; at most " + std::to_string(kMaxHeaders));
+    const auto lengths = req.get_header_value_count("Content-Length");
+    if (lengths > 1 || (lengths == 1 && req.has_header("Transfer-Encoding")))
+      return refuse(400, "bad-request", "Ambiguous body length",
+                    "a request has one Content-Length or Transfer-Encoding: chunked, not both or two");
+    // A method the route does not answer gets 405.
     const std::string allowed = allowed_methods(req.path);
     const std::string methods = ", " + allowed + (allowed.find("GET") != std::string::npos ? ", HEAD," : ",");
     if (!allowed.empty() && methods.find(", " + req.method + ",") == std::string::npos) {
       res.set_header("Allow", allowed);
-      res.set_header("Connection", "close");  // an unread body must not be taken for the next request
-      send_problem(res, req, 405, "", "Method not allowed", req.method + " " + req.path + "; allowed: " + allowed);
-      return httplib::Server::HandlerResponse::Handled;
+      return refuse(405, "", "Method not allowed", req.method + " " + req.path + "; allowed: " + allowed);
     }
+    // A spec is JSON; a form or an upload sent here by mistake is named as such.
+    const std::string type = req.get_header_value("Content-Type");
+    if (req.method == "POST" && !type.empty() && type.substr(0, type.find(';')) != kJson)
+      return refuse(415, "unsupported-media-type", "Unsupported media type", "a spec is sent as application/json",
+                    {{"Content-Type", type, "application/json"}});
     if (config_.token.empty() || req.path == "/v1/health") return httplib::Server::HandlerResponse::Unhandled;
     const std::string expected = "Bearer " + config_.token, got = req.get_header_value("Authorization");
     unsigned diff = got.size() != expected.size();  // compared in full, whatever the first difference

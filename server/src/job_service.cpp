@@ -17,9 +17,13 @@ using nlohmann::json;
 
 namespace {
 
+// The first few errors in one line (the problem document lists more of them).
 std::string describe(const std::vector<FieldError>& errors) {
+  constexpr std::size_t kMaxDescribed = 5;
   std::string s;
-  for (const auto& e : errors) s += (s.empty() ? "" : "; ") + e.field + " = " + e.value + " (allowed: " + e.allowed + ")";
+  for (std::size_t i = 0; i < errors.size() && i < kMaxDescribed; ++i)
+    s += (s.empty() ? "" : "; ") + errors[i].field + " = " + errors[i].value + " (allowed: " + errors[i].allowed + ")";
+  if (errors.size() > kMaxDescribed) s += "; and " + std::to_string(errors.size() - kMaxDescribed) + " more";
   return s;
 }
 

@@ -17,6 +17,13 @@ using json = nlohmann::json;
 struct DuplicateKey {
   std::string path, key;
 };
+struct TooDeep {
+  std::string path;
+};
+
+// No spec nests deeper than 5; a deeper document is refused while it is read, before any
+// recursive code (dump, destruction, validation) can meet it.
+constexpr std::size_t kMaxDepth = 32;
 
 // Where the parser is, as a JSON path ("walls[2].box.lo"): one frame per open object or array.
 class PathTracker {
@@ -26,6 +33,7 @@ class PathTracker {
     switch (event) {
       case json::parse_event_t::object_start:
       case json::parse_event_t::array_start:
+        if (frames_.size() >= kMaxDepth) throw TooDeep{path()};
         frames_.push_back({event == json::parse_event_t::object_start, {}, {}, 0});
         break;
       case json::parse_event_t::key: {
@@ -93,6 +101,9 @@ json parse_json_document(const std::string& text) {
     return json::parse(text, std::ref(tracker));
   } catch (const DuplicateKey& d) {
     throw InvalidScene({{d.path, "a second \"" + d.key + "\" key in one object", "each key at most once per object"}});
+  } catch (const TooDeep& d) {
+    throw InvalidScene({{d.path, "objects and arrays nested more than " + std::to_string(kMaxDepth) + " deep",
+                         "at most " + std::to_string(kMaxDepth) + " levels"}});
   } catch (const json::parse_error& e) {
     throw InvalidScene({{"(document)", "not valid JSON at " + position(text, e.byte),
                          "a JSON document (RFC 8259, UTF-8)"}});

@@ -1,5 +1,6 @@
 #include "recoat/spec_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -53,6 +54,17 @@ class Reader {
     const json* v = get(key);
     if (!v || v->is_null()) return std::nullopt;
     return number(key, 0.0, lo, hi, lo_open, false, unit);
+  }
+  // A string of at most max_length bytes without control characters (names end up in logs,
+  // file headers and terminals); missing or null is fine.
+  void text(const char* key, std::size_t max_length) {
+    const json* v = get(key);
+    if (!v || v->is_null()) return;
+    if (!v->is_string()) return bad(key, *v, "a string");
+    const auto& t = v->get_ref<const std::string&>();
+    const bool control = std::any_of(t.begin(), t.end(), [](char c) { return (c >= 0 && c < 0x20) || c == 0x7f; });
+    if (t.size() > max_length || control)
+      bad(key, *v, "a string of at most " + std::to_string(max_length) + " bytes, no control characters");
   }
   bool boolean(const char* key, bool def) {
     const json* v = get(key);
@@ -176,8 +188,8 @@ void read_powder(Reader& powder, SizeDistribution& psd_out, std::uint64_t& seed,
 void read_header(Reader& root, const char* kind) {
   root.choice("kind", kind, {kind});
   root.integer("version", 1, 1, 1);
-  root.declare("name");
-  root.declare("description");
+  root.text("name", 200);
+  root.text("description", 10000);
 }
 
 // "contact" (k_N follows its surface energy unless given) and "substrate" (copies "contact").

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "recoat/recoating.hpp"
 
@@ -106,6 +107,37 @@ TEST(Recoating, CancelStopsPromptly) {
   int calls = 0;
   EXPECT_THROW(run_recoating(small_bed(), [&](const RecoatingStage&) { return ++calls < 3; }), Cancelled);
   EXPECT_EQ(calls, 3);
+}
+
+// The plan is what the server's cost limits hold a job to: its step must be the step the run
+// uses, and its bounds must hold even when no settle ever settles.
+TEST(Recoating, PlanBoundsARunWhoseSettlesAllReachTheirLimit) {
+  RecoatingSpec spec = small_bed();
+  spec.particles = 300;
+  spec.settle_speed = 1e-12;  // never reached: every settle runs to max_settle_time
+  spec.max_settle_time = 4e-3;
+  spec.blade_speed = 0.1;
+  const RunPlan plan = plan_recoating(spec);
+  const RecoatingResult r = run_recoating(spec);
+  EXPECT_EQ(r.time_step, plan.time_step);
+  const auto unsettled = std::count_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("not settled after max_settle_time") != std::string::npos;
+  });
+  EXPECT_EQ(unsettled, 3);
+  EXPECT_GE(double(r.steps), 3 * std::floor(spec.max_settle_time / plan.time_step));
+  EXPECT_LE(double(r.steps), plan.max_steps);
+  EXPECT_LE(r.simulated_time, plan.max_simulated_time);
+  // A bound, not a guess ten times over.
+  EXPECT_GT(double(r.steps), 0.3 * plan.max_steps) << r.steps << " of " << plan.max_steps;
+}
+
+TEST(Recoating, PlanRefusesWhatTheRunWouldRefuse) {
+  RecoatingSpec s = small_bed();
+  s.blade_speed = 0;
+  EXPECT_THROW(plan_recoating(s), InvalidScene);
+  s = small_bed();
+  s.options.time_step = 1e-9;  // the step a spec asks for is the step planned
+  EXPECT_EQ(plan_recoating(s).time_step, 1e-9);
 }
 
 TEST(Recoating, StiffnessScalesWithSurfaceEnergy) {

@@ -58,6 +58,10 @@ struct RunPlan {
   double time_step = 0.0;           // [s]
   double max_steps = 0.0;           // a double: a tiny step can ask for more than 2^64
   double max_simulated_time = 0.0;  // [s]
+  // The time bound leaves room for the rounding of a time summed step by step.
+  static RunPlan of(double time_step, double max_steps) {
+    return {time_step, max_steps, max_steps * time_step * (1 + 1e-6)};
+  }
 };
 
 class Simulation {
