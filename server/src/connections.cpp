@@ -61,7 +61,7 @@ class DeadlineStream final : public httplib::Stream {
   ssize_t read(char* ptr, size_t size) override {
     if (!buffered()) {
       if (!ready(sock_, POLLIN, left())) {
-        timed_out = left().count() <= 0;
+        timed_out = Clock::now() + milliseconds(2) >= deadline_;  // poll counts whole milliseconds
         return -1;
       }
       ssize_t n;

@@ -1,6 +1,7 @@
 #include "job_service.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <random>
@@ -158,7 +159,13 @@ JobService::Submitted JobService::submit(const std::string& body, const std::str
                            std::to_string(config_.max_queue) + ")");
   job.id = new_id();
   job.created = utc_now_iso8601();
-  if (auto existing = store_.insert_unless_key_exists(job)) return {*existing, false};
+  try {
+    if (auto existing = store_.insert_unless_key_exists(job)) return {*existing, false};
+  } catch (const std::exception& e) {
+    log_event("error", {{"where", "submit"}, {"what", e.what()}});
+    throw ServiceError(ServiceError::queue_full, "The job store cannot take the job",
+                       "the job could not be recorded (is the data folder's disk full?); retry later");
+  }
   queue_.push_back(job.id);
   log_event("job", {{"job", job.id}, {"to", "queued"}, {"kind", job.kind}, {"particles", job.particles}});
   wake_.notify_one();
@@ -267,8 +274,14 @@ void JobService::worker_loop() {
       queue_.pop_front();
       running_[id] = std::make_shared<Running>();
     }
-    auto job = store_.get(id);
-    if (job && job->state == JobState::queued) run_job(*job);
+    try {
+      auto job = store_.get(id);
+      if (job && job->state == JobState::queued) run_job(*job);
+    } catch (const std::exception& e) {
+      // The store could not be written (a full disk, say): the job keeps its last saved state
+      // (a `running` one is re-queued at the next start) and this worker goes on.
+      log_event("error", {{"job", id}, {"where", "worker"}, {"what", e.what()}});
+    }
     std::lock_guard lock(mutex_);
     running_.erase(id);
   }
@@ -292,6 +305,7 @@ void JobService::run_job(JobRecord job) {
   const auto deadline = started + std::chrono::duration<double>(config_.max_run_seconds);
   auto last_save = started;
   try {
+    errno = 0;  // read after a failure: ENOSPC names a full disk
     const RunOutcome o =
         run_spec(json::parse(job.spec), job.spec, partial, config_.job_threads, [&](const RunProgress& p) {
           {
@@ -343,6 +357,11 @@ void JobService::run_job(JobRecord job) {
     job.error = "invalid spec: " + describe(e.errors());
   } catch (const std::exception& e) {
     job.error = e.what();
+    // Writers report a full disk in their own words (HDF5, a stream, SQLite): named once here.
+    const auto space = fs::space(config_.data_dir, ec);
+    if (errno == ENOSPC || (!ec && space.available < (1u << 20)))
+      job.error = "no space left in the data folder (" + std::to_string(ec ? 0 : space.available) +
+                  " bytes free): " + job.error;
   }
   fs::remove_all(partial, ec);
   job.finished = utc_now_iso8601();

@@ -152,5 +152,91 @@ def test_corpus():
     print(f"{len(corpus.CASES)} hostile cases answered as expected; the server lives; integrity_check: {result}")
 
 
+def examples(name):
+    return open(os.path.join(ROOT, "examples", name)).read()
+
+
+def test_limits():
+    """The cost limit (particles x planned steps) and the wall-clock limit of a run."""
+    s = Server(SERVER, args=["--max-run-seconds", "0.5", "--job-threads", "1"])
+    try:
+        status, _, health = s.json("GET", "/v1/health")
+        limits = health["limits"]
+        assert limits["max_particle_steps"] == 1e11 and limits["max_run_seconds"] == 0.5, limits
+        # The default admits the paper's scale (reference and 4 gamma_0, the largest) ...
+        for name in ("paper-reference.json", "surface-energy-4x.json"):
+            status, _, job = s.json("POST", "/v1/jobs", examples(name))
+            assert status == 201, (name, status, job)
+            assert s.request("DELETE", f"/v1/jobs/{job['id']}")[0] in (200, 202)
+        # ... and refuses a 1e-15 s step, naming the field and the factor.
+        status, _, p = s.json("POST", "/v1/jobs", corpus.spec(**{"numerics.time_step": 1e-15}))
+        assert status == 422, (status, p)
+        err = next(e for e in p["errors"] if e["field"] == "numerics.time_step")
+        assert "--max-particle-steps" in err["allowed"] and "times as much" in err["allowed"], err
+        print("refused:", err["value"], "|", err["allowed"])
+        # A run past --max-run-seconds fails with that reason, and the worker is free again.
+        status, _, job = s.json("POST", "/v1/jobs", corpus.spec())
+        assert status == 201, job
+        job = s.wait(job["id"])
+        assert job["state"] == "failed" and "--max-run-seconds" in job["error"], job
+        assert not any(n.endswith(".partial") for n in os.listdir(os.path.join(s.data, "jobs")))
+        print("failed:", job["error"])
+        status, _, health = s.json("GET", "/v1/health")
+        assert health["running"] == 0, health
+    finally:
+        s.stop()
+
+
+def test_slow_clients():
+    """200 connections that send half a request and wait: health and status answer at once."""
+    s = Server(SERVER, args=["--token", corpus.TOKEN, "--request-timeout", "3", "--max-connections", "256"])
+    socks = []
+    try:
+        status, _, job = s.json("POST", "/v1/jobs", corpus.spec(**{"numerics.time_step": 1e-15}),
+                                {"Authorization": f"Bearer {corpus.TOKEN}"})  # refused: nothing runs
+        for i in range(200):
+            c = socket.create_connection(("127.0.0.1", s.port))
+            c.sendall(b"POST /v1/jobs HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + corpus.TOKEN.encode() +
+                      b"\r\nContent-Length: 1000\r\n\r\n{\"na" if i % 2 else
+                      b"GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Half")
+            socks.append(c)
+        opened = time.time()
+        time.sleep(0.3)
+        latency = []
+        for _ in range(20):
+            t0 = time.time()
+            assert s.request("GET", "/v1/health")[0] == 200
+            assert s.request("GET", "/v1/jobs/0123456789abcdef", headers={"Authorization": f"Bearer {corpus.TOKEN}"})[0] == 404
+            latency.append(time.time() - t0)
+        print(f"health + status with 200 half-open connections: max {1000 * max(latency):.1f} ms over 20 rounds")
+        assert max(latency) < 0.2, latency  # two requests per round: each well under 100 ms
+        # Beyond --max-connections a connection is refused at once with 503.
+        extra = [socket.create_connection(("127.0.0.1", s.port)) for _ in range(80)]
+        refused = 0
+        for c in extra:
+            c.settimeout(2)
+            try:
+                refused += c.recv(100).startswith(b"HTTP/1.1 503")
+            except socket.timeout:
+                pass
+            c.close()
+        assert refused == 200 + 80 - 256, refused
+        # The half-open ones end at the request timeout with 408, not later.
+        answers = []
+        for c in socks:
+            c.settimeout(10)
+            answers.append(c.recv(100))
+        took = time.time() - opened
+        assert all(a.startswith(b"HTTP/1.1 408") for a in answers), {a[:20] for a in answers}
+        assert took < 3 + 1.5, took
+        print(f"200 half-open connections answered 408 {took:.1f} s after they opened (--request-timeout 3); "
+              f"{refused} beyond the cap got 503")
+        assert s.request("GET", "/v1/health")[0] == 200
+    finally:
+        for c in socks:
+            c.close()
+        s.stop()
+
+
 globals()[f"test_{case}"]()
 print(f"hostile test {case} passed")
