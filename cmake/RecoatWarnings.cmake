@@ -15,3 +15,6 @@ if(RECOAT_SANITIZE)
   target_compile_options(recoat_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(recoat_flags INTERFACE -fsanitize=address,undefined)
 endif()
+if(RECOAT_FUZZ)  # coverage hooks in every library, so the fuzzer sees what an input reached
+  target_compile_options(recoat_flags INTERFACE -fsanitize=fuzzer-no-link)
+endif()

@@ -23,6 +23,7 @@
 #include <sstream>
 #include <string>
 
+#include "recoat/particles_csv.hpp"
 #include "recoat/result_file.hpp"
 #include "recoat/run_spec.hpp"
 #include "recoat/spec_json.hpp"
@@ -167,35 +168,10 @@ int cmd_analyze(int argc, char** argv) {
   std::vector<double> radii;
   const bool hdf5 = csv.size() > 3 && csv.substr(csv.size() - 3) == ".h5";
   if (hdf5) read_particles_h5(csv, centres, radii);
-  std::ifstream in(hdf5 ? std::string("/dev/null") : csv);
-  if (!in) throw std::runtime_error("cannot read " + csv);
-  std::string header;
-  std::getline(in, header);
-  if (hdf5) header = "x,y,z,r";
-  // Columns by name: x, y, z, r (other columns ignored).
-  std::vector<std::string> cols;
-  {
-    std::stringstream h(header);
-    std::string c;
-    while (std::getline(h, c, ',')) cols.push_back(c);
-  }
-  auto col = [&](const char* name) {
-    for (std::size_t i = 0; i < cols.size(); ++i)
-      if (cols[i] == name) return static_cast<int>(i);
-    throw InvalidScene({{csv + " header", header, std::string("columns including x,y,z,r; missing ") + name}});
-  };
-  const int cx = col("x"), cy = col("y"), cz = col("z"), cr = col("r");
-  std::string line;
-  for (std::size_t n = 2; std::getline(in, line); ++n) {
-    if (line.empty()) continue;
-    std::vector<double> v;
-    std::stringstream l(line);
-    std::string c;
-    while (std::getline(l, c, ',')) v.push_back(std::strtod(c.c_str(), nullptr));
-    if (static_cast<int>(v.size()) <= std::max({cx, cy, cz, cr}) || !(v[cr] > 0))
-      throw InvalidScene({{csv + ":" + std::to_string(n), line, "x,y,z,r numbers with r > 0"}});
-    centres.emplace_back(v[cx], v[cy], v[cz]);
-    radii.push_back(v[cr]);
+  if (!hdf5) {
+    std::ifstream in(csv);
+    if (!in) throw std::runtime_error("cannot read " + csv);
+    read_particles_csv(in, csv, centres, radii);
   }
   LayerMetrics m;
   try {

@@ -3,7 +3,8 @@
 # missing is installed, so a machine that has everything makes no network request.
 # RECOAT_WITH_PARAVIEW=1 (scripts/test.sh's default) also installs Debian's ParaView (313
 # packages, 237 MB; 86 s measured here, up to 3 min on a busy machine), with which the suite
-# opens every result sidecar in pvbatch.
+# opens every result sidecar in pvbatch. RECOAT_WITH_FUZZ=1 (also test.sh's default) installs
+# clang for the libFuzzer targets.
 set -euo pipefail
 pkgs=(
   build-essential cmake pkg-config git
@@ -18,6 +19,11 @@ pkgs=(
   python3 python3-jsonschema   # test helpers, schema checks
   python3-h5py python3-matplotlib  # result-file checks, recoat plot
 )
+case "${RECOAT_WITH_FUZZ:-0}" in
+  1) pkgs+=(clang libclang-rt-14-dev libomp-14-dev) ;;  # libFuzzer and the sanitizers (scripts/fuzz.sh)
+  0) ;;
+  *) echo "setup: RECOAT_WITH_FUZZ must be 0 or 1, not '${RECOAT_WITH_FUZZ}'" >&2; exit 2 ;;
+esac
 case "${RECOAT_WITH_PARAVIEW:-0}" in
   1) pkgs+=(paraview python3-paraview) ;;  # pvbatch opens the result files as a user's ParaView would
   0) ;;

@@ -77,6 +77,14 @@ foreach(case quick errors idempotency cancel restart concurrency api)
   set_tests_properties(service.${case} PROPERTIES LABELS service TIMEOUT 600)
 endforeach()
 
+# The service under hostile input, slow clients, its limits, SIGKILL cycles and a full disk
+# (disk_full mounts a tmpfs in its own mount namespace: skipped, code 77, where it cannot).
+foreach(case corpus limits slow_clients crash_cycles disk_full)
+  add_test(NAME hostile.${case} COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.py ${case}
+           $<TARGET_FILE:recoat-server> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(hostile.${case} PROPERTIES LABELS hostile TIMEOUT 600 SKIP_RETURN_CODE 77)
+endforeach()
+
 add_executable(recoat_service_tests server/test_job_service.cpp)
 target_compile_definitions(recoat_service_tests PRIVATE RECOAT_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 target_link_libraries(recoat_service_tests PRIVATE recoat_service recoat_flags GTest::gtest_main)

@@ -210,17 +210,6 @@ def test_slow_clients():
             latency.append(time.time() - t0)
         print(f"health + status with 200 half-open connections: max {1000 * max(latency):.1f} ms over 20 rounds")
         assert max(latency) < 0.2, latency  # two requests per round: each well under 100 ms
-        # Beyond --max-connections a connection is refused at once with 503.
-        extra = [socket.create_connection(("127.0.0.1", s.port)) for _ in range(80)]
-        refused = 0
-        for c in extra:
-            c.settimeout(2)
-            try:
-                refused += c.recv(100).startswith(b"HTTP/1.1 503")
-            except socket.timeout:
-                pass
-            c.close()
-        assert refused == 200 + 80 - 256, refused
         # The half-open ones end at the request timeout with 408, not later.
         answers = []
         for c in socks:
@@ -229,13 +218,146 @@ def test_slow_clients():
         took = time.time() - opened
         assert all(a.startswith(b"HTTP/1.1 408") for a in answers), {a[:20] for a in answers}
         assert took < 3 + 1.5, took
+        # Beyond --max-connections a connection is refused at once with 503.
+        time.sleep(0.3)  # the server closes the answered ones
+        idle = [socket.create_connection(("127.0.0.1", s.port)) for _ in range(280)]
+        refused = 0
+        for c in idle:
+            c.setblocking(False)
+        time.sleep(0.5)
+        for c in idle:
+            try:
+                refused += c.recv(100).startswith(b"HTTP/1.1 503")
+            except BlockingIOError:
+                pass  # served: waiting for a request
+            c.close()
+        assert refused == 280 - 256, refused
         print(f"200 half-open connections answered 408 {took:.1f} s after they opened (--request-timeout 3); "
-              f"{refused} beyond the cap got 503")
+              f"of 280 idle connections the {refused} beyond the cap got 503 at once")
         assert s.request("GET", "/v1/health")[0] == 200
     finally:
         for c in socks:
             c.close()
         s.stop()
+
+
+def sha256_file(path):
+    import hashlib
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 16), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def drain(s, auth=None, timeout=600):
+    """Waits until nothing is queued or running; returns every job."""
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        status, _, page = s.json("GET", "/v1/jobs?limit=1000", headers=auth)
+        assert status == 200, page
+        if all(j["state"] not in ("queued", "running") for j in page["jobs"]):
+            return page["jobs"]
+        time.sleep(0.2)
+    raise AssertionError("jobs still queued or running after the drain timeout")
+
+
+def test_crash_cycles():
+    """SIGKILL at random moments while submissions stream in: nothing lost, doubled or half-written."""
+    import random
+    import threading
+    rng = random.Random(15)
+    data = None
+    accepted, sent = set(), []  # keys answered 201/200, and every key sent
+    cycles = 20
+    for cycle in range(cycles):
+        s = Server(SERVER, data=data, args=["--job-threads", "1", "--max-attempts", "100"])
+        data = s.data
+        stop = threading.Event()
+
+        def submitter():
+            while not stop.is_set():
+                # A key not yet answered is sent again (the client's retry after a lost answer).
+                pending = [k for k in sent if k not in accepted]
+                key = pending[0] if pending else f"job-{len(sent)}"
+                if not pending:
+                    sent.append(key)
+                speed = 0.05 + 0.01 * (int(key.split("-")[1]) % 5)
+                try:
+                    status, _, _ = s.json("POST", "/v1/jobs", corpus.spec(name=key, **{"blade.speed": speed}),
+                                          {"Idempotency-Key": key})
+                except OSError:
+                    return  # killed
+                if status in (200, 201):
+                    accepted.add(key)
+                time.sleep(rng.uniform(0.3, 1.2))
+
+        t = threading.Thread(target=submitter)
+        t.start()
+        time.sleep(rng.uniform(0.2, 2.5))
+        s.kill()
+        stop.set()
+        t.join()
+    s = Server(SERVER, data=data, args=["--job-threads", "1", "--max-attempts", "100"])
+    try:
+        jobs = drain(s)
+        names = [j["name"] for j in jobs]
+        for key in accepted:
+            assert names.count(key) == 1, (key, names.count(key))
+        assert set(names) <= set(sent), set(names) - set(sent)
+        assert len(names) == len(set(names)), "a job recorded twice"
+        states = {j["state"] for j in jobs}
+        assert states <= {"succeeded"}, [(j["name"], j["state"], j["error"]) for j in jobs if j["state"] != "succeeded"]
+        for j in jobs:
+            _, _, manifest = s.json("GET", f"/v1/jobs/{j['id']}/files")
+            for f in manifest["files"]:
+                path = os.path.join(data, "jobs", j["id"], f["name"])
+                assert sha256_file(path) == f["sha256"], (j["id"], f["name"])
+        leftovers = [n for n in os.listdir(os.path.join(data, "jobs")) if n.endswith(".partial")]
+        assert not leftovers, leftovers
+        restarted = sum(j["attempts"] > 1 for j in jobs)
+        print(f"{cycles} SIGKILL cycles: {len(sent)} keys sent, {len(accepted)} accepted, {len(jobs)} jobs, "
+              f"all succeeded with verified files, {restarted} of them re-run after a kill")
+        assert restarted > 0, "no kill landed during a run: the cycles test nothing"
+    finally:
+        s.stop()
+    assert integrity(data) == "ok"
+
+
+def test_disk_full():
+    """The data folder on a tiny tmpfs: a job whose results do not fit fails with "no space"."""
+    import subprocess
+    if os.environ.get("RECOAT_IN_NAMESPACE") != "1":
+        # A private mount namespace, so the tmpfs goes away with the test whatever happens.
+        r = subprocess.run(["unshare", "--mount", "--propagation", "private", sys.executable, *sys.argv],
+                           env=dict(os.environ, RECOAT_IN_NAMESPACE="1"))
+        sys.exit(r.returncode if r.returncode in (0, 1) else 77 if r.returncode == 77 else 1)
+    import tempfile
+    mnt = tempfile.mkdtemp(prefix="recoat-full-")
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", mnt]).returncode != 0:
+        print("disk_full skipped: cannot mount a tmpfs here (needs root)")
+        sys.exit(77)
+    data = os.path.join(mnt, "data")
+    os.mkdir(data)
+    s = Server(SERVER, data=data, args=["--job-threads", "1"])
+    try:
+        status, _, job = s.json("POST", "/v1/jobs", corpus.spec())
+        assert status == 201, job
+        job = s.wait(job["id"])
+        assert job["state"] == "failed" and "no space" in job["error"], job
+        assert not [n for n in os.listdir(os.path.join(data, "jobs")) if n != "jobs.db"], os.listdir(os.path.join(data, "jobs"))
+        print("failed:", job["error"][:160])
+        assert s.request("GET", "/v1/health")[0] == 200
+        assert subprocess.run(["mount", "-o", "remount,size=64m", mnt]).returncode == 0
+        status, _, job = s.json("POST", "/v1/jobs", corpus.spec())
+        assert status == 201, job
+        job = s.wait(job["id"])
+        assert job["state"] == "succeeded", job
+        print("with space back, the next job succeeded")
+    finally:
+        s.stop()
+        subprocess.run(["umount", "-l", mnt])
+        os.rmdir(mnt)
 
 
 globals()[f"test_{case}"]()
