@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <errno.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -128,6 +129,10 @@ void BoundedServer::serve() {
       if (errno == EMFILE || errno == ENFILE) std::this_thread::sleep_for(kPollSlice);  // let some close
       continue;
     }
+    // httplib sends a response's head and body in separate writes: with Nagle's algorithm the
+    // body then waits for the client's delayed ACK (40 ms on Linux, measured with bench/load.sh).
+    const int on = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &on, sizeof on);
     {
       std::lock_guard lock(mutex_);
       if (static_cast<int>(open_.size()) >= limits_.max_connections) {
