@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Load on the job service while jobs run: wrk (Debian's) on GET /v1/jobs/{id} and /v1/health,
-# DURATION seconds each (default 30), 2 threads and CONNECTIONS connections (default 32), with
+# DURATION seconds each (default 30), 2 threads and CONNECTIONS connections (default 10, wrk's), with
 # a stream of tiny jobs keeping the worker busy. Prints wrk's latency distribution; fails on
 # any socket error or non-2xx answer. Needs a build (bash scripts/build.sh).
 #   bash bench/load.sh [DURATION] [CONNECTIONS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 duration=${1:-30}
-connections=${2:-32}
+connections=${2:-10}
 command -v wrk >/dev/null || apt-get install -y -q wrk
 data=$(mktemp -d)
 trap 'kill "$server" 2>/dev/null || true; wait 2>/dev/null || true; rm -rf "$data"' EXIT

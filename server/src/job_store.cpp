@@ -102,7 +102,7 @@ JobRecord read_row(const Statement& s) {
 
 }  // namespace
 
-JobStore::JobStore(const std::filesystem::path& file) {
+JobStore::JobStore(const std::filesystem::path& file) : file_(file) {
   if (sqlite3_open_v2(file.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
@@ -122,7 +122,43 @@ JobStore::JobStore(const std::filesystem::path& file) {
   exec("CREATE INDEX IF NOT EXISTS jobs_state ON jobs (state, seq)");
 }
 
-JobStore::~JobStore() { sqlite3_close(db_); }
+JobStore::~JobStore() {
+  for (sqlite3* r : idle_readers_) sqlite3_close(r);
+  sqlite3_close(db_);
+}
+
+class JobStore::Reader {
+ public:
+  explicit Reader(JobStore& store) : store_(store) {
+    {
+      std::lock_guard lock(store_.readers_mutex_);
+      if (!store_.idle_readers_.empty()) {
+        db_ = store_.idle_readers_.back();
+        store_.idle_readers_.pop_back();
+        return;
+      }
+    }
+    if (sqlite3_open_v2(store_.file_.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
+      const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+      sqlite3_close(db_);
+      throw std::runtime_error("cannot open job database for reading: " + why);
+    }
+    sqlite3_busy_timeout(db_, 5000);
+  }
+  ~Reader() {
+    std::lock_guard lock(store_.readers_mutex_);
+    if (store_.idle_readers_.size() < kMaxIdle) store_.idle_readers_.push_back(db_);
+    else sqlite3_close(db_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+  sqlite3* db() const { return db_; }
+
+ private:
+  static constexpr std::size_t kMaxIdle = 8;
+  JobStore& store_;
+  sqlite3* db_ = nullptr;
+};
 
 void JobStore::exec(const char* sql) {
   char* err = nullptr;
@@ -198,19 +234,19 @@ std::optional<JobRecord> JobStore::find_by_key(const std::string& key) {
 }
 
 std::optional<JobRecord> JobStore::get(const std::string& id) {
-  std::lock_guard lock(mutex_);
-  Statement s(db_, std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?");
+  Reader reader(*this);
+  Statement s(reader.db(), std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?");
   s.bind(1, id);
   if (!s.step()) return std::nullopt;
   return read_row(s);
 }
 
 std::vector<JobRecord> JobStore::list(std::optional<JobState> state, std::int64_t after_seq, int limit) {
-  std::lock_guard lock(mutex_);
+  Reader reader(*this);
   std::string sql = std::string("SELECT ") + kColumns + " FROM jobs WHERE seq > ?";
   if (state) sql += " AND state = ?";
   sql += " ORDER BY seq LIMIT ?";
-  Statement s(db_, sql);
+  Statement s(reader.db(), sql);
   int i = 1;
   s.bind(i++, after_seq);
   if (state) s.bind(i++, std::string(to_string(*state)));

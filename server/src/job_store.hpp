@@ -1,8 +1,11 @@
 #pragma once
 // The jobs table in SQLite (WAL mode, synchronous FULL): every state change is committed before
-// it is acted on, so a crash loses no accepted job and no finished result. Thread-safe: one
-// connection behind a mutex (the traffic is a few small writes per job).
+// it is acted on, so a crash loses no accepted job and no finished result. Thread-safe: writes
+// go through one connection behind a mutex (a few small writes per job); get() and list() borrow
+// one of a few read-only connections, so a status request never waits for a writer's fsync
+// (WAL readers see the last commit without locking).
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -35,8 +38,12 @@ class JobStore {
 
  private:
   void exec(const char* sql);
+  class Reader;  // a borrowed read-only connection, returned to the pool when it goes
+  std::filesystem::path file_;
   std::mutex mutex_;
   sqlite3* db_ = nullptr;
+  std::mutex readers_mutex_;
+  std::vector<sqlite3*> idle_readers_;
 };
 
 }  // namespace recoat::server
