@@ -4,12 +4,14 @@
 //                                                 recoating runs load/save the first settle in CACHE_DIR
 //   recoat validate SPEC.json                     check a spec, list every bad field
 //   recoat plot DIR                               PNGs of the layer and the fields from DIR/result.h5
+//   recoat render DIR                             3D top and side views of the final layer (ParaView)
 //   recoat analyze PARTICLES --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
 //                  [--floor Z] [--periodic-y P]   layer metrics of any particle set: a CSV with
 //                                                 x,y,z,r columns in m, or our result.h5 / trajectory.h5
-// Exit codes: 0 done, 2 bad usage or invalid spec, 3 unstable run, 130 cancelled (Ctrl-C),
-// 1 anything else. Results are written to temporary names and renamed at the end, so an
+// Exit codes: 0 done, 2 bad usage or invalid spec, 3 unstable run, 4 render without ParaView,
+// 130 cancelled (Ctrl-C), 1 anything else. Results are written to temporary names and renamed at the end, so an
 // interrupted run never leaves a half-written result.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -42,6 +44,7 @@ int usage() {
       "  recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR]\n"
       "  recoat validate SPEC.json\n"
       "  recoat plot DIR\n"
+      "  recoat render DIR\n"
       "  recoat analyze PARTICLES.csv|RESULT.h5 --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n",
       stderr);
   return 2;
@@ -134,6 +137,16 @@ int cmd_plot(int argc, char** argv) {
   return rc == 0 ? 0 : 1;
 }
 
+// The final layer in 3D through ParaView's pvbatch (tools/render.sh runs tools/render.py, on a
+// private Xvfb where there is no display). Exits 4, saying what to install, without ParaView.
+int cmd_render(int argc, char** argv) {
+  if (argc != 1) return usage();
+  if (!fs::exists(fs::path(argv[0]) / "result-walls.xmf"))
+    throw std::runtime_error(std::string(argv[0]) + "/result-walls.xmf not found (a recoating result of this version)");
+  const int rc = std::system(("bash '" RECOAT_RENDER_SCRIPT "' '" + std::string(argv[0]) + "'").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 1;
+}
+
 int cmd_validate(int argc, char** argv) {
   if (argc != 1) return usage();
   const SpecPlan p = plan_spec(parse_spec_document(read_file(argv[0])));
@@ -199,6 +212,7 @@ int main(int argc, char** argv) {
     if (cmd == "validate") return cmd_validate(argc - 2, argv + 2);
     if (cmd == "analyze") return cmd_analyze(argc - 2, argv + 2);
     if (cmd == "plot") return cmd_plot(argc - 2, argv + 2);
+    if (cmd == "render") return cmd_render(argc - 2, argv + 2);
     if (cmd == "--help" || cmd == "-h") return usage(), 0;
     return usage();
   } catch (const InvalidScene& e) {

@@ -25,7 +25,7 @@ case "${RECOAT_WITH_FUZZ:-0}" in
   *) echo "setup: RECOAT_WITH_FUZZ must be 0 or 1, not '${RECOAT_WITH_FUZZ}'" >&2; exit 2 ;;
 esac
 case "${RECOAT_WITH_PARAVIEW:-0}" in
-  1) pkgs+=(paraview python3-paraview) ;;  # pvbatch opens the result files as a user's ParaView would
+  1) pkgs+=(paraview python3-paraview xvfb) ;;  # pvbatch opens the result files as a user's ParaView would; renders on Xvfb
   0) ;;
   *) echo "setup: RECOAT_WITH_PARAVIEW must be 0 or 1, not '${RECOAT_WITH_PARAVIEW}'" >&2; exit 2 ;;
 esac

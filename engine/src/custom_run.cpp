@@ -30,11 +30,15 @@ CustomResult run_custom(const CustomSpec& spec, const std::function<bool(double)
   validate_run(spec);
   Simulation sim(spec.scene, spec.options);
   CustomResult out;
+  out.domain = spec.scene.domain;
   out.time_step = sim.time_step();
   out.threads = sim.threads();
   auto frame = [&] {
-    CustomResult::Frame f{sim.time(), sim.snapshot(), sim.diagnostics(), {}};
-    for (std::size_t w = 0; w < sim.wall_count(); ++w) f.wall_force.push_back(sim.wall_force(w));
+    CustomResult::Frame f{sim.time(), sim.snapshot(), sim.diagnostics(), {}, {}};
+    for (std::size_t w = 0; w < sim.wall_count(); ++w) {
+      f.wall_force.push_back(sim.wall_force(w));
+      f.walls.push_back(sim.wall(w));
+    }
     out.frames.push_back(std::move(f));
   };
   const auto total = static_cast<std::uint64_t>(std::llround(spec.duration / sim.time_step()));

@@ -66,8 +66,10 @@ PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)
   if (auto e = validate(s); !e.empty()) throw InvalidScene(std::move(e));
   const auto radii = sample_radii(s.size_distribution, s.particles, s.seed);
   Scene scene = packing_scene(s, radii);
-  Simulation sim(std::move(scene), s.options);
   PackingResult out;
+  out.walls = scene.walls;
+  out.domain = scene.domain;
+  Simulation sim(std::move(scene), s.options);
   out.time_step = sim.time_step();
   out.threads = sim.threads();
   double mass = 0;

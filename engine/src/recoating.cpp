@@ -257,6 +257,10 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   require_all_placed(scene, s);
   RecoatingResult out;
   out.particles_total = scene.particles.size();
+  out.domain = scene.domain;
+  // The whole scene's walls at their starting places: where they stand during the first
+  // settle, which runs in the reservoir's own scene.
+  const std::vector<Wall> parked_walls = scene.walls;
   // Timed snapshots inside the first settle exist only where it is computed: no cache then.
   if (s.snapshot_interval > 0) store = nullptr;
   const std::string key = store ? settling_key(s) : std::string();
@@ -295,6 +299,12 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   out.threads = sim->threads();
   out.settled_bed_reused = cached.has_value();
   const double dt = sim->time_step();
+  auto walls_now = [&] {
+    if (!process_sim) return parked_walls;
+    std::vector<Wall> w;
+    for (std::size_t i = 0; i < process_sim->wall_count(); ++i) w.push_back(process_sim->wall(i));
+    return w;
+  };
   constexpr std::size_t kStages = 5;
   std::size_t stage = 0;
   const char* stage_name = "settle";
@@ -303,7 +313,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   auto maybe_snapshot = [&] {
     if (s.snapshot_interval <= 0) return;
     while (time_offset + sim->time() >= next_snapshot) {
-      out.snapshots.push_back({std::string(stage_name) + " (timed)", time_offset + sim->time(), sim->snapshot()});
+      out.snapshots.push_back({std::string(stage_name) + " (timed)", time_offset + sim->time(), sim->snapshot(), walls_now()});
       next_snapshot += s.snapshot_interval;
     }
   };
@@ -349,7 +359,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
     }
     expected[stage] = std::max(expected[stage], double(sim->steps_done() - at_start));
     report(name, 1.0);
-    if (s.stage_snapshots) out.snapshots.push_back({name, time_offset + sim->time(), sim->snapshot()});
+    if (s.stage_snapshots) out.snapshots.push_back({name, time_offset + sim->time(), sim->snapshot(), walls_now()});
     finish_stage(at_start);
     ++stage;
   };
@@ -359,13 +369,19 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
     sim->set_wall_velocity(wall, velocity);
     const auto steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * dt)));
     expected[stage] = double(steps);
+    bool midway = false;
     sim->run(steps, [&](const Progress& p) {
       report(name, p.fraction());
       maybe_snapshot();
+      // The spread half done, for the process picture (within one callback interval of half).
+      if (s.stage_snapshots && wall == kBlade && !midway && 2 * p.step >= p.total) {
+        midway = true;
+        out.snapshots.push_back({std::string(name) + " (midway)", time_offset + sim->time(), sim->snapshot(), walls_now()});
+      }
       return true;
     }, 500);
     sim->set_wall_velocity(wall, Vec3::Zero());
-    if (s.stage_snapshots) out.snapshots.push_back({name, time_offset + sim->time(), sim->snapshot()});
+    if (s.stage_snapshots) out.snapshots.push_back({name, time_offset + sim->time(), sim->snapshot(), walls_now()});
     finish_stage(at_start);
     ++stage;
   };
@@ -377,7 +393,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
     expected[0] = expected[2] = expected[4] = std::max(double(bed.steps), 1.0);
     report("settle", 1.0);
     out.warnings.insert(out.warnings.end(), bed.warnings.begin(), bed.warnings.end());
-    if (s.stage_snapshots) out.snapshots.push_back({"settle", bed.time, bed.particles});
+    if (s.stage_snapshots) out.snapshots.push_back({"settle", bed.time, bed.particles, parked_walls});
     done_before += double(bed.steps);
     ++stage;
   } else {
@@ -460,6 +476,7 @@ RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& p
   out.peak_overlap = std::max(out.peak_overlap, sim->diagnostics().peak_relative_overlap);
   out.simulated_time = time_offset + sim->time();
   out.final_particles = snap;
+  out.final_walls = walls_now();
   return out;
 }
 

@@ -2,7 +2,10 @@
 
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <variant>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -102,6 +105,64 @@ void write_field(hid_t parent, const char* name, const Field2D& f, const char* u
   H5Gclose(g);
 }
 
+// The walls where they stood, as hexahedra ParaView can draw: a box clipped to the domain (the
+// recoating boxes span three periodic widths), a plane as a flat hexahedron over the domain's
+// footprint on it. Beside the cells, each wall's own shape: box corners or plane point and
+// normal (NaN where the wall is of the other kind), its interaction class, its name.
+void write_walls(hid_t parent, const char* name, const std::vector<Wall>& walls, const Domain& d, double time) {
+  const hid_t g = checked(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+  double_attribute(g, "time", time);
+  const hsize_t m = walls.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> points, box_lo(3 * m, nan), box_hi(3 * m, nan), plane_point(3 * m, nan), plane_normal(3 * m, nan);
+  std::vector<std::int64_t> connectivity, wall_id, interaction;
+  std::string names;
+  auto corner = [&](const Vec3& c) { points.insert(points.end(), {c.x(), c.y(), c.z()}); };
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    const Wall& w = walls[k];
+    Vec3 c[4];  // the cell's bottom face; its top is the bottom moved by `up`
+    Vec3 up = Vec3::Zero();
+    if (const Box* b = std::get_if<Box>(&w.shape)) {
+      const Vec3 lo = b->lo.cwiseMax(d.lo), hi = b->hi.cwiseMin(d.hi).cwiseMax(lo);
+      c[0] = lo, c[1] = Vec3(hi.x(), lo.y(), lo.z()), c[2] = Vec3(hi.x(), hi.y(), lo.z()), c[3] = Vec3(lo.x(), hi.y(), lo.z());
+      up = Vec3(0, 0, hi.z() - lo.z());
+      for (int a = 0; a < 3; ++a) box_lo[3 * k + a] = b->lo[a], box_hi[3 * k + a] = b->hi[a];
+    } else {
+      const Plane& p = std::get<Plane>(w.shape);
+      const Vec3 n = p.normal.normalized();
+      const Vec3 u = n.cross(std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).normalized(), v = n.cross(u);
+      double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+      for (int i = 0; i < 8; ++i) {
+        const Vec3 q(i & 1 ? d.hi.x() : d.lo.x(), i & 2 ? d.hi.y() : d.lo.y(), i & 4 ? d.hi.z() : d.lo.z());
+        u0 = std::min(u0, (q - p.point).dot(u)), u1 = std::max(u1, (q - p.point).dot(u));
+        v0 = std::min(v0, (q - p.point).dot(v)), v1 = std::max(v1, (q - p.point).dot(v));
+      }
+      c[0] = p.point + u0 * u + v0 * v, c[1] = p.point + u1 * u + v0 * v;
+      c[2] = p.point + u1 * u + v1 * v, c[3] = p.point + u0 * u + v1 * v;
+      for (int a = 0; a < 3; ++a) plane_point[3 * k + a] = p.point[a], plane_normal[3 * k + a] = n[a];
+    }
+    for (const Vec3& q : c) corner(q);
+    for (const Vec3& q : c) corner(q + up);
+    for (int i = 0; i < 8; ++i) connectivity.push_back(static_cast<std::int64_t>(8 * k + i));
+    wall_id.push_back(static_cast<std::int64_t>(k));
+    interaction.push_back(w.interaction);
+    names += (k ? "," : "") + w.name;
+  }
+  dataset(g, "points", H5T_NATIVE_DOUBLE, points.data(), {8 * m, 3}, "m");
+  dataset(g, "connectivity", H5T_NATIVE_INT64, connectivity.data(), {m, 8}, "");
+  dataset(g, "wall_id", H5T_NATIVE_INT64, wall_id.data(), {m}, "");
+  dataset(g, "interaction_class", H5T_NATIVE_INT64, interaction.data(), {m}, "");
+  dataset(g, "box_lo", H5T_NATIVE_DOUBLE, box_lo.data(), {m, 3}, "m");
+  dataset(g, "box_hi", H5T_NATIVE_DOUBLE, box_hi.data(), {m, 3}, "m");
+  dataset(g, "plane_point", H5T_NATIVE_DOUBLE, plane_point.data(), {m, 3}, "m");
+  dataset(g, "plane_normal", H5T_NATIVE_DOUBLE, plane_normal.data(), {m, 3}, "");
+  string_attribute(g, "names", names);
+  string_attribute(g, "layout", "cell k (wall_id k, names[k] of the comma-separated names) = points[8k..8k+7], "
+                                "a VTK hexahedron clipped to the domain; box_lo/box_hi or plane_point/plane_normal "
+                                "the wall's own shape (NaN for the other kind)");
+  H5Gclose(g);
+}
+
 std::string step_name(std::size_t k) {
   char b[32];
   std::snprintf(b, sizeof b, "step_%04zu", k);
@@ -139,6 +200,32 @@ std::string particles_xmf(const std::vector<std::pair<double, std::size_t>>& ste
       << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">" << item("velocity", N3.c_str(), false) << "</Attribute>\n"
       << "    <Attribute Name=\"angular_velocity\" AttributeType=\"Vector\" Center=\"Node\">" << item("angular_velocity", N3.c_str(), false) << "</Attribute>\n"
       << "    <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">" << item("id", N.c_str(), true) << "</Attribute>\n"
+      << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  return x.str();
+}
+
+// The walls' temporal collection: one hexahedron grid per stored step, one cell per wall.
+std::string walls_xmf(const std::vector<std::pair<double, std::size_t>>& steps, const std::string& h5) {
+  std::ostringstream x;
+  x.precision(10);
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+       "  <Grid Name=\"walls\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::string at = h5 + ":/walls/" + step_name(k) + "/", M = std::to_string(steps[k].second);
+    auto item = [&](const char* name, const std::string& dims, bool integer) {
+      return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + (integer ? "Int" : "Float") +
+             "\" Precision=\"8\" Format=\"HDF\">" + at + name + "</DataItem>";
+    };
+    x << "   <Grid Name=\"" << step_name(k) << "\" GridType=\"Uniform\">\n    <Time Value=\"" << steps[k].first << "\"/>\n"
+      << "    <Topology TopologyType=\"Hexahedron\" NumberOfElements=\"" << M << "\">"
+      << item("connectivity", M + " 8", true) << "</Topology>\n"
+      << "    <Geometry GeometryType=\"XYZ\">" << item("points", std::to_string(8 * steps[k].second) + " 3", false)
+      << "</Geometry>\n"
+      << "    <Attribute Name=\"wall_id\" AttributeType=\"Scalar\" Center=\"Cell\">" << item("wall_id", M, true) << "</Attribute>\n"
+      << "    <Attribute Name=\"interaction_class\" AttributeType=\"Scalar\" Center=\"Cell\">"
+      << item("interaction_class", M, true) << "</Attribute>\n"
       << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
@@ -189,7 +276,7 @@ void write_h5_atomically(const fs::path& dst, const std::string& units, const st
 
 void write_result_files(const fs::path& dir, const RecoatingResult& r, const std::string& spec_json) {
   fs::create_directories(dir);
-  std::vector<std::pair<double, std::size_t>> steps;
+  std::vector<std::pair<double, std::size_t>> steps, wall_steps;
   const LayerMetrics& m = r.metrics;
   write_h5_atomically(dir / "result.h5", "SI: m, s, kg, rad; packing fractions dimensionless", spec_json, [&](hid_t file) {
     const hid_t fields = checked(H5Gcreate2(file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
@@ -211,8 +298,19 @@ void write_result_files(const fs::path& dir, const RecoatingResult& r, const std
       steps.emplace_back(r.snapshots[k].time, r.snapshots[k].particles.size());
     }
     H5Gclose(parts);
+    const hid_t walls = checked(H5Gcreate2(file, "walls", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+    if (r.snapshots.empty()) {
+      write_walls(walls, step_name(0).c_str(), r.final_walls, r.domain, r.simulated_time);
+      wall_steps.emplace_back(r.simulated_time, r.final_walls.size());
+    }
+    for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
+      write_walls(walls, step_name(k).c_str(), r.snapshots[k].walls, r.domain, r.snapshots[k].time);
+      wall_steps.emplace_back(r.snapshots[k].time, r.snapshots[k].walls.size());
+    }
+    H5Gclose(walls);
   });
   write_text(dir / "result-particles.xmf", particles_xmf(steps));
+  write_text(dir / "result-walls.xmf", walls_xmf(wall_steps, "result.h5"));
   const double t0 = m.nominal_thickness > 0 ? m.nominal_thickness : 1.0;
   write_text(dir / "result-profile.xmf",
              field_xmf({{"surface_profile", "/fields/surface_profile/value"}}, m.surface_profile, 0.0, t0));
@@ -224,7 +322,7 @@ void write_result_files(const fs::path& dir, const RecoatingResult& r, const std
 
 void write_trajectory_files(const fs::path& dir, const CustomResult& r, const std::string& spec_json) {
   fs::create_directories(dir);
-  std::vector<std::pair<double, std::size_t>> steps;
+  std::vector<std::pair<double, std::size_t>> steps, wall_steps;
   write_h5_atomically(dir / "trajectory.h5", "SI: m, s, kg, rad", spec_json, [&](hid_t file) {
     const hid_t parts = checked(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
     for (std::size_t k = 0; k < r.frames.size(); ++k) {
@@ -232,8 +330,17 @@ void write_trajectory_files(const fs::path& dir, const CustomResult& r, const st
       steps.emplace_back(r.frames[k].time, r.frames[k].particles.size());
     }
     H5Gclose(parts);
+    const hid_t walls = checked(H5Gcreate2(file, "walls", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2");
+    for (std::size_t k = 0; k < r.frames.size(); ++k) {
+      write_walls(walls, step_name(k).c_str(), r.frames[k].walls, r.domain, r.frames[k].time);
+      wall_steps.emplace_back(r.frames[k].time, r.frames[k].walls.size());
+    }
+    H5Gclose(walls);
   });
   write_text(dir / "trajectory-particles.xmf", particles_xmf(steps, "trajectory.h5"));
+  // A scene without walls gets no walls sidecar (an empty grid is no picture).
+  if (!wall_steps.empty() && wall_steps.front().second > 0)
+    write_text(dir / "trajectory-walls.xmf", walls_xmf(wall_steps, "trajectory.h5"));
 }
 
 void read_particles_h5(const fs::path& path, std::vector<Vec3>& centres, std::vector<double>& radii) {

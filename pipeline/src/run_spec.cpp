@@ -70,7 +70,8 @@ RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, 
       run_packing(spec, [&](double f) { return !progress || progress({"settle", f, f, 0, 1}); });
   RunInfo info{seconds_since(t0), spec.options.threads};
   CustomResult frame;
-  frame.frames.push_back({r.simulated_time, r.particles, {}, {}});
+  frame.frames.push_back({r.simulated_time, r.particles, {}, {}, r.walls});
+  frame.domain = r.domain;
   fs::create_directories(out);
   write_trajectory_files(out, frame, text);
   return finish(out, "packing", "metrics.json", packing_json(r, info), r.particles, info.wall_time, r.warnings,

@@ -36,8 +36,15 @@ for reader in (Xdmf3ReaderS, Xdmf3ReaderT):
         if xmf == "result-profile.xmf":
             lo, hi = f.CellData["surface_profile"].GetRange()
             assert lo <= metrics["layer_height"]["mean"] <= hi
+    # The walls: one hexahedron per wall at each of the particles' time steps.
+    w = reader(FileName=str(d / "result-walls.xmf"))
+    assert list(w.TimestepValues) == times, (list(w.TimestepValues), times)
+    w.UpdatePipeline(times[-1])
+    walls = w.GetDataInformation().GetNumberOfCells()
+    assert walls == 6 and w.GetDataInformation().GetNumberOfPoints() == 48, walls
+    assert sorted(w.CellData.keys()) == ["interaction_class", "wall_id"], w.CellData.keys()
 legacy = XDMFReader(FileNames=[str(d / "result-packing.xmf")])
 legacy.UpdatePipeline()
 assert legacy.GetDataInformation().GetNumberOfCells() > 0
-print(f"ParaView opens the particles and both fields in all three XDMF readers: {points} points at "
-      f"t = {times[-1]:g} s over {len(times)} time steps, {cells} surface-profile cells")
+print(f"ParaView opens the particles, the walls and both fields in all three XDMF readers: {points} points at "
+      f"t = {times[-1]:g} s over {len(times)} time steps, {walls} walls, {cells} surface-profile cells")

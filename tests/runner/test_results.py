@@ -58,13 +58,40 @@ with tempfile.TemporaryDirectory() as d:
         groups = sorted(h["particles"])
         stages = [h["particles"][k].attrs["stage"] for k in groups]
         stages = [s.decode() if isinstance(s, bytes) else s for s in stages]
-        assert [s for s in stages if "timed" not in s] == ["settle", "dose", "settle_dose", "spread", "settle_layer"], stages
+        assert [s for s in stages if "timed" not in s] == ["settle", "dose", "settle_dose", "spread (midway)", "spread",
+                                                           "settle_layer"], stages
         timed = [h["particles"][k].attrs["time"] for k, s in zip(groups, stages) if "timed" in s]
         times = [h["particles"][k].attrs["time"] for k in groups]
         assert times == sorted(times), times  # snapshots in time order
         total = metrics["run"]["simulated_time"]
         assert len(timed) == int(total / 0.05), (len(timed), total)  # one every 50 ms
         assert all(abs(t - 0.05 * (i + 1)) < 0.0021 for i, t in enumerate(timed)), timed  # within a 500-step chunk
+        # The walls at every stored step, where the spec puts them at t = 0 (x: the recoating
+        # direction; the bed spans [0, L], its floor's top at -t0, the blade's lower edge at the gap).
+        assert sorted(h["walls"]) == groups, (sorted(h["walls"]), groups)
+        w0 = h["walls"][groups[0]]
+        names = w0.attrs["names"]
+        names = (names.decode() if isinstance(names, bytes) else names).split(",")
+        assert names == ["reservoir_piston", "reservoir_wall", "bed_left_wall", "bed_floor", "bed_right_wall", "blade"], names
+        lo, hi = w0["box_lo"][()], w0["box_hi"][()]
+        L, t0, gap, wall = 1e-3, 100e-6, 10e-6, 100e-6  # the spec above, and the defaults it keeps
+        floor = names.index("bed_floor")
+        assert abs(lo[floor][0]) < 1e-15 and abs(hi[floor][0] - L) < 1e-15 and abs(hi[floor][2] + t0) < 1e-15, (lo[floor], hi[floor])
+        right = names.index("bed_right_wall")
+        assert abs(lo[right][0] - L) < 1e-15 and abs(hi[right][0] - (L + wall)) < 1e-15 and abs(hi[right][2]) < 1e-15
+        blade = names.index("blade")
+        assert abs(lo[blade][2] - gap) < 1e-15 and hi[blade][0] <= -wall - 1e-3 + 1e-15, (lo[blade], hi[blade])
+        assert w0["points"].shape == (8 * len(names), 3) and w0["connectivity"].shape == (len(names), 8)
+        # Within the spread the blade moves by V_B times the time between two snapshots.
+        at = {s: k for k, s in zip(groups, stages)}
+        a, b = h["walls"][at["spread (midway)"]], h["walls"][at["spread"]]
+        dt = b.attrs["time"] - a.attrs["time"]
+        dx = b["box_lo"][blade][0] - a["box_lo"][blade][0]
+        assert dt > 0 and abs(dx - 0.02 * dt) < 1e-9, (dx, 0.02 * dt)
+        # The piston rose by the dose between the settle and the dose; nothing else moved.
+        piston = names.index("reservoir_piston")
+        s0, s1 = h["walls"][at["settle"]]["box_lo"][()], h["walls"][at["dose"]]["box_lo"][()]
+        assert s1[piston][2] > s0[piston][2] and abs(s1[blade] - s0[blade]).max() == 0
         # Every sidecar DataItem points at a dataset of the declared shape.
         for xmf in out.glob("*.xmf"):
             for item in ET.parse(xmf).iter("DataItem"):
@@ -85,13 +112,19 @@ with tempfile.TemporaryDirectory() as d:
         assert abs(again[key]["mean"] - metrics[key]["mean"]) < 1e-9 * max(1, abs(metrics[key]["mean"])), (key, again[key], metrics[key])
     r = subprocess.run([recoat, "plot", out], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    for png in ("layer-top.png", "layer-side.png", "packing_fraction.png", "surface_profile.png"):
+    for png in ("layer-top.png", "layer-side.png", "process.png", "packing_fraction.png", "surface_profile.png"):
         assert (out / png).stat().st_size > 10000, png  # a real picture, not an empty canvas
     if args.pvbatch:
         r = subprocess.run([args.pvbatch, str(pathlib.Path(__file__).with_name("test_paraview.py")), out],
                            capture_output=True, text=True)
         assert r.returncode == 0, r.stdout + r.stderr
-        print(r.stdout.strip().splitlines()[-1])
+        seen = r.stdout.strip().splitlines()[-1]
+        # The 3D pictures through pvbatch (tools/render.sh, on a private Xvfb here).
+        r = subprocess.run([recoat, "render", out], capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout + r.stderr
+        for png in ("render-top.png", "render-side.png"):
+            assert (out / png).stat().st_size > 20000, png
+        print(seen + "; recoat render drew render-top.png and render-side.png")
     else:
         print("ParaView check skipped: pvbatch not found (scripts/test.sh installs it unless RECOAT_WITH_PARAVIEW=0)")
 print("recoat run results check passed")

@@ -21,9 +21,11 @@ struct CustomResult {
     ParticleSnapshot particles;
     Diagnostics diagnostics;
     std::vector<Vec3> wall_force;  // force on each wall [N]
+    std::vector<Wall> walls;       // where each wall stood
   };
   std::vector<Frame> frames;  // t = 0, every interval, the end
   std::vector<RemovedParticle> removed;
+  Domain domain;
   std::uint64_t steps = 0;
   double time_step = 0.0;
   int threads = 0;

@@ -37,6 +37,8 @@ struct PackingResult {
   double coordination_number = 0;
   std::vector<std::string> warnings;
   ParticleSnapshot particles;
+  std::vector<Wall> walls;  // the substrate
+  Domain domain;
   std::uint64_t steps = 0;
   double time_step = 0, simulated_time = 0;
   int threads = 0;

@@ -97,10 +97,13 @@ struct RecoatingResult {
   bool settled_bed_reused = false;  // the first settle came from the SettledBedStore
   std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
   ParticleSnapshot final_particles;
+  std::vector<Wall> final_walls;  // where the piston and blade ended
+  Domain domain;                  // the whole scene's
   struct Snapshot {
     std::string stage;  // the stage that just ended
     double time = 0.0;  // [s]
     ParticleSnapshot particles;
+    std::vector<Wall> walls;  // the whole scene's walls where they stood then
   };
   std::vector<Snapshot> snapshots;  // stage ends, if stage_snapshots
 };

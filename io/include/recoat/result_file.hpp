@@ -2,7 +2,9 @@
 // result.h5: fields, final particles, stage snapshots, the spec and units, chunked and
 // compressed; with XDMF sidecars that Debian's ParaView 5.11 opens (shared/reference/paraview.md):
 //   result-particles.xmf  temporal collection of Polyvertex grids, one per snapshot
-//   result-fields.xmf     z_int, Phi_t and Phi_t0 on a one-cell-thick 3DCoRectMesh
+//   result-walls.xmf      the walls (piston, bed walls and floor, blade) at the same times, one
+//                         hexahedron cell per wall with a wall_id cell array
+//   result-profile.xmf, result-packing.xmf  z_int, Phi_t and Phi_t0 on a one-cell-thick 3DCoRectMesh
 #include <filesystem>
 #include <string>
 
@@ -15,7 +17,8 @@ namespace recoat {
 void write_result_files(const std::filesystem::path& dir, const RecoatingResult& result, const std::string& spec_json);
 
 // The `custom` kind's trajectory: dir/trajectory.h5 with one /particles/step_NNNN group per
-// frame, and dir/trajectory-particles.xmf.
+// frame (and /walls/step_NNNN), dir/trajectory-particles.xmf and, if the scene has walls,
+// dir/trajectory-walls.xmf.
 void write_trajectory_files(const std::filesystem::path& dir, const CustomResult& result, const std::string& spec_json);
 
 // The final particles of a result.h5 (or the last frame of a trajectory.h5): centres and radii.

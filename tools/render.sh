@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Runs tools/render.py in ParaView's pvbatch: on this display if there is one, else on a private
+# Xvfb (Debian's xvfb) that this script starts and stops. `recoat render DIR` calls it.
+#   bash tools/render.sh RESULT_DIR [WIDTH HEIGHT]
+# Debian's pvbatch 5.11 sometimes fails to open a display that is up ("bad X server
+# connection", about 1 run in 3 here while both cores were busy): it is tried three times.
+set -euo pipefail
+script="$(dirname "$0")/render.py"
+command -v pvbatch >/dev/null || { echo "render: skipped: ParaView's pvbatch is not installed (apt-get install paraview python3-paraview xvfb)" >&2; exit 4; }
+xvfb=""
+if [ -z "${DISPLAY:-}" ]; then
+  command -v Xvfb >/dev/null || { echo "render: skipped: no display and no Xvfb (apt-get install xvfb)" >&2; exit 4; }
+  fifo=$(mktemp -u); mkfifo "$fifo"
+  # -displayfd: Xvfb picks a free display and writes its number once it accepts connections.
+  Xvfb -displayfd 3 -screen 0 2560x1440x24 -nolisten tcp 3>"$fifo" >/dev/null 2>&1 &
+  xvfb=$!
+  trap 'kill "$xvfb" 2>/dev/null || true' EXIT
+  read -r display < "$fifo"
+  rm -f "$fifo"
+  export DISPLAY=":$display"
+fi
+log=$(mktemp)
+for attempt in 1 2 3; do
+  if pvbatch "$script" "$@" > "$log" 2>&1; then grep '^wrote' "$log"; rm -f "$log"; exit 0; fi
+  grep -q 'bad X server connection' "$log" || break
+  echo "render: pvbatch could not open display $DISPLAY (attempt $attempt of 3)" >&2
+done
+grep -v '^ *[0-9]* *0x' "$log" >&2 || true
+rm -f "$log"
+exit 1
