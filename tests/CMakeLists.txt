@@ -24,7 +24,13 @@ target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GT
 target_include_directories(recoat_engine_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 # ctest runs two tests at once on two cores: one OpenMP thread each (tests that are about
 # threads ask for their count explicitly), and no spin-waiting at barriers.
-gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT 300
+# Under the sanitizers (scripts/sanitize.sh) the process tests run about 10 times slower.
+if(RECOAT_SANITIZE)
+  set(recoat_engine_timeout 3000)
+else()
+  set(recoat_engine_timeout 300)
+endif()
+gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT ${recoat_engine_timeout}
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 add_executable(recoat_spec_tests spec/test_spec_json.cpp)
