@@ -59,7 +59,7 @@ class PathTracker {
     std::string p;
     for (const Frame& f : frames_) {
       if (f.is_object)
-        p += (p.empty() ? "" : ".") + f.key;
+        p += (p.empty() ? "" : ".") + (f.key.empty() ? std::string("\"\"") : f.key);
       else
         p += "[" + std::to_string(f.index) + "]";
     }

@@ -33,7 +33,12 @@ class Reader {
       j_ = nullptr;
     }
   }
-  std::string at(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
+  // The JSON path of a key here; an empty key (which JSON allows) is written "" so that a
+  // field error never names nothing (found by tests/fuzz/fuzz_spec.cpp).
+  std::string at(const char* key) const {
+    const std::string k = *key ? key : "\"\"";
+    return path_.empty() ? k : path_ + "." + k;
+  }
 
   // A number in [lo, hi] (open ends when lo_open/hi_open); missing or null gives def.
   double number(const char* key, double def, double lo, double hi, bool lo_open = false, bool hi_open = false,

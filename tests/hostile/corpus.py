@@ -15,6 +15,10 @@ alive and that its job store passes SQLite's integrity check.
 """
 import json
 import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "server"))
+from service import with_changes  # noqa: E402
 
 TOKEN = "sesame"
 REQUEST_TIMEOUT = 1  # [s] the corpus server's --request-timeout
@@ -23,14 +27,7 @@ TINY = json.load(open(os.path.join(os.path.dirname(__file__), "..", "server", "t
 
 def spec(**changes):
     """TINY with changes at dotted paths ("powder.particles": 1e12, say), as JSON text."""
-    s = json.loads(json.dumps(TINY))
-    for path, value in changes.items():
-        node = s
-        keys = path.split(".")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = value
-    return json.dumps(s)
+    return json.dumps(with_changes(TINY, changes))
 
 
 def with_text(path, literal):
@@ -186,3 +183,15 @@ CASES = [
          200, headers={"Idempotency-Key": "k-replay"}),
     post("key of 201 characters", spec(), 400, "Idempotency-Key", headers={"Idempotency-Key": "k" * 201}),
 ]
+
+# The corpus checks itself on import, so a malformed case fails the run instead of testing
+# nothing: unique names, a request or raw bytes, statuses that are HTTP codes, a field only
+# where a problem document is expected.
+_names = [c["name"] for c in CASES]
+assert len(_names) == len(set(_names)), [n for n in _names if _names.count(n) > 1]
+for _c in CASES:
+    assert ("raw" in _c) != ("method" in _c and "path" in _c), _c["name"]
+    _statuses = _c["status"] if isinstance(_c["status"], tuple) else (_c["status"],)
+    assert _statuses and all(s is None or 100 <= s <= 599 for s in _statuses), _c["name"]
+    assert not _c.get("field") or all(s is not None and s >= 400 for s in _statuses), _c["name"]
+    assert "raw" not in _c or isinstance(_c["raw"], bytes), _c["name"]

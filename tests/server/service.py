@@ -8,6 +8,18 @@ import tempfile
 import time
 
 
+def with_changes(spec, changes, separator="."):
+    """A deep copy of `spec` with each value of `changes` set at its path ("powder.particles")."""
+    out = json.loads(json.dumps(spec))
+    for path, value in changes.items():
+        node = out
+        keys = path.split(separator)
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        node[keys[-1]] = value
+    return out
+
+
 class Server:
     def __init__(self, binary, data=None, args=()):
         self.binary = binary

@@ -4,7 +4,6 @@ usage: test_service.py CASE SERVER CLIENT REPO_ROOT
 CASE: quick | errors | idempotency | cancel | restart | concurrency | api
 """
 import concurrent.futures
-import copy
 import csv
 import functools
 import glob
@@ -20,7 +19,7 @@ import h5py
 import jsonschema
 
 sys.path.insert(0, os.path.dirname(__file__))
-from service import Server  # noqa: E402
+from service import Server, with_changes  # noqa: E402
 
 case, SERVER, CLIENT, ROOT = sys.argv[1:5]
 SCHEMAS = os.path.join(ROOT, "schemas")
@@ -39,14 +38,7 @@ def validate(doc, name):
 
 
 def tiny(**changes):
-    spec = copy.deepcopy(TINY)
-    for path, value in changes.items():
-        node = spec
-        keys = path.split("__")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = value
-    return spec
+    return with_changes(TINY, changes, "__")
 
 
 def client(server, *args):

@@ -107,6 +107,14 @@ TEST(SpecJson, DuplicateKeysAreNamedByTheirPath) {
   EXPECT_EQ(parse_json_document(R"({"a": [1, {"b": 2}], "c": 3})")["c"], 3);
 }
 
+// JSON allows an empty key; an error about one names it "" rather than nothing (fuzz_spec found it).
+TEST(SpecJson, AnEmptyKeyIsNamedAsQuotes) {
+  const auto e = errors_of(json::parse(R"({"": 1, "powder": {"": 2}})"));
+  EXPECT_NE(find(e, "\"\""), nullptr);
+  EXPECT_NE(find(e, "powder.\"\""), nullptr);
+  EXPECT_EQ(json_error(R"({"a": {"": 1, "": 2}})").field, "a.\"\"");
+}
+
 TEST(SpecJson, NumbersBeyondADoubleAreNamedByTheirPath) {
   EXPECT_EQ(json_error(R"({"powder": {"particles": 1e999}})").field, "powder.particles");
   EXPECT_EQ(json_error(R"({"particles": [{"radius": 1}, {"radius": -1e400}]})").field, "particles[1].radius");
