@@ -79,7 +79,7 @@ void send_error(httplib::Response& res, const httplib::Request& req, const Servi
   static const std::map<ServiceError::Kind, std::pair<int, const char*>> map = {
       {ServiceError::bad_request, {400, "bad-request"}}, {ServiceError::invalid_spec, {422, "invalid-spec"}},
       {ServiceError::conflict, {409, "conflict"}},       {ServiceError::queue_full, {503, "queue-full"}},
-      {ServiceError::not_found, {404, "not-found"}},     {ServiceError::not_ready, {409, "not-ready"}},};
+      {ServiceError::not_found, {404, "not-found"}},     {ServiceError::not_ready, {409, "not-ready"}}};
   const auto [status, slug] = map.at(e.kind);
   if (e.kind == ServiceError::queue_full) res.set_header("Retry-After", "5");
   send_problem(res, req, status, slug, e.title, e.what(), e.fields);
