@@ -34,6 +34,40 @@ TEST(SphereBoxVolume, ClosedFormCases) {
   EXPECT_NEAR(sphere_box_volume(c, r, c + Vec3(r, -big, -big), c + all), 0.0, 1e-12 * sphere_volume(r));
 }
 
+TEST(SphereBoxVolume, ASphereFarLargerThanTheBoxCutsItAlongItsCurvedSurface) {
+  // Box [0, w] x [0, w] x [0, t]; a sphere of radius R centred at (R, -w, 0) enters it through
+  // the face x = 0, its surface at x = (z^2 + (y + w)^2) / (2R) to order (q / R^2). Inside:
+  // w^2 t - (w t^3 + 7 w^3 t) / (6R). Differencing the asin antiderivative here lost every digit
+  // (volumes 1e7 times the box's, found by the particle-CSV fuzzer).
+  const double w = 1e-4;
+  for (const auto& [big_r, t] : {std::pair{1.0, 1e-2}, std::pair{1e2, 0.1}, std::pair{1e4, 1.0}}) {
+    // ... - (w t^5 / 5 + 14 w^3 t^3 / 9 + 31 w^5 t / 5) / (8 R^3) at the next order.
+    const double expect = w * w * t - (w * t * t * t + 7 * w * w * w * t) / (6 * big_r) -
+                          (w * std::pow(t, 5) / 5 + 14 * std::pow(w, 3) * std::pow(t, 3) / 9 + 31 * std::pow(w, 5) * t / 5) /
+                              (8 * std::pow(big_r, 3));
+    const double v = sphere_box_volume(Vec3(big_r, -w, 0), big_r, Vec3(0, 0, 0), Vec3(w, w, t));
+    EXPECT_NEAR(v, expect, 1e-6 * w * w * t) << "R = " << big_r;
+  }
+  // Any such box: a volume in [0, box] (a box inside the sphere is all of it), to the rounding of
+  // the box's corners relative to a centre R away (eps R / w, 2e-10 here).
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double big_r = w * std::pow(10.0, 1 + 6 * u(rng)), box = w * w * w;
+    const Vec3 lo(0, 0, 0), hi(w, w, w), dir = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+    const Vec3 c = Vec3::Constant(w / 2) + dir * (big_r + (u(rng) - 0.5) * 2 * w);
+    const double v = sphere_box_volume(c, big_r, lo, hi);
+    EXPECT_GE(v, 0.0) << trial;
+    EXPECT_LE(v, box * (1 + 1e-8)) << trial;
+    if ((c - Vec3::Constant(w / 2)).norm() + w < big_r) {
+      EXPECT_NEAR(v, box, 1e-8 * box) << trial;
+    }
+  }
+  const double r = 1e4;  // a cap cut from the top of a huge sphere by a thin slab
+  EXPECT_NEAR(sphere_box_volume(Vec3(0, 0, 0), r, Vec3(-2 * r, -2 * r, r - 1e-3), Vec3(2 * r, 2 * r, r)),
+              cap_volume(r, 1e-3), 1e-9 * cap_volume(r, 1e-3));
+}
+
 TEST(SphereBoxVolume, PiecesOfAPartitionAddUpToTheSphere) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
