@@ -6,9 +6,13 @@ add_library(recoat_engine
   src/neighbors/neighbor_search.cpp
   src/metrics/layer_metrics.cpp
   src/metrics/sphere_box.cpp
-  src/recoating.cpp
+  src/process/layout.cpp
+  src/process/stages.cpp
+  src/process/recoating_spec.cpp
+  src/process/recoating.cpp
+  src/process/settled_bed.cpp
+  src/process/packing.cpp
   src/custom_run.cpp
-  src/packing_run.cpp
 )
 add_library(recoat::engine ALIAS recoat_engine)
 target_include_directories(recoat_engine PUBLIC include PRIVATE src)

@@ -2,7 +2,9 @@
 // reuses a bed equals a run that settles it itself, bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
+#include <variant>
 
 #include "recoat/recoating.hpp"
 
@@ -62,6 +64,49 @@ TEST(SettledBed, KeyHoldsWhatTheFirstSettleDependsOnAndNothingElse) {
   EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.options.time_step_factor = 0.1; }));
   EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.options.threads = 2; }));
   EXPECT_NE(k, key_with([](RecoatingSpec& s) { s.settle_speed = 1e-3; }));
+}
+
+// The settled bed is where the whole scene starts: no particle may touch a wall there that it
+// did not touch in the reservoir's scene (the reservoir's faces and the piston top), or the
+// first step of the whole scene meets a runaway overlap. With rolling resistance and 4 gamma_0
+// a particle used to stay on a reservoir-wall top that the whole scene makes the blade's place
+// (surface-energy-4x with rolling friction 0.1 stopped at step 0, issue 17).
+TEST(SettledBed, EverySettledBedIsAValidStartOfTheWholeScene) {
+  for (bool rolling : {false, true}) {
+    RecoatingSpec spec = small_bed();
+    spec.particles = 800;  // a grid taller than the reservoir's walls: powder above their tops
+    if (rolling) {
+      spec.particle_particle.adhesion.surface_energy = 4e-4;
+      spec.particle_particle.normal.stiffness = paper_stiffness(4e-4);
+      spec.particle_particle.rolling.law = RollingLaw::spring;
+      spec.particle_particle.rolling.friction = 0.1;
+    }
+    MemoryStore store;
+    // Cancel as the dose starts: the bed is saved by then.
+    EXPECT_THROW(run_recoating(spec, [](const RecoatingStage& st) { return st.index == 0; }, &store), Cancelled);
+    ASSERT_EQ(store.beds.size(), 1u);
+    const SettledBed& bed = store.beds.begin()->second;
+    EXPECT_EQ(bed.particles.size(), bed.particles_placed) << "the closed reservoir loses nothing";
+    const Scene whole = recoating_scene(spec);
+    const double xr1 = -spec.wall_thickness, xr0 = xr1 - spec.reservoir_length;
+    const double piston_top = std::get<Box>(whole.walls[0].shape).hi.z();
+    double grid_top = 0;
+    for (const auto& p : whole.particles) grid_top = std::max(grid_top, p.position.z() + p.radius);
+    ASSERT_GT(grid_top, 0.0) << "the test needs powder above the wall tops at the start";
+    for (std::size_t i = 0; i < bed.particles.size(); ++i) {
+      const Vec3 c = bed.particles.position[i];
+      const double r = bed.particles.radius[i];
+      const double in_reservoir = std::max({0.0, r - (c.x() - xr0), r - (xr1 - c.x()), r - (c.z() - piston_top)});
+      EXPECT_LT(in_reservoir, 0.1 * r) << "particle " << i;
+      for (const Wall& w : whole.walls) {
+        const Box& b = std::get<Box>(w.shape);
+        const Vec3 q = c.cwiseMax(b.lo).cwiseMin(b.hi);
+        const double overlap = (c - q).norm() == 0 ? 2 * r : std::max(0.0, r - (c - q).norm());
+        EXPECT_LE(overlap, in_reservoir + 1e-12 * r)
+            << (rolling ? "rolling: " : "") << "particle " << i << " at (" << c.transpose() << ") in " << w.name;
+      }
+    }
+  }
 }
 
 TEST(SettledBed, ReusedBedGivesTheRunThatSettlesItself) {

@@ -1,3 +1,4 @@
+// The packing run: particles poured into a periodic box on a substrate, settled, measured.
 #include "recoat/packing_run.hpp"
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include <sstream>
 
 #include "recoat/layer_metrics.hpp"
+#include "process/stages.hpp"
 #include "recoat/recoating.hpp"
 
 namespace recoat {
@@ -29,8 +31,6 @@ std::vector<FieldError> validate(const PackingSpec& s) {
 }
 
 namespace {
-
-constexpr std::uint64_t kSettleChunk = 500;  // steps between settle checks
 
 // The box on its substrate with the particles (of a valid spec) on a grid above it.
 Scene packing_scene(const PackingSpec& s, const std::vector<double>& radii) {
@@ -57,35 +57,25 @@ Scene packing_scene(const PackingSpec& s, const std::vector<double>& radii) {
 RunPlan plan_packing(const PackingSpec& s) {
   if (auto e = validate(s); !e.empty()) throw InvalidScene(std::move(e));
   const Scene scene = packing_scene(s, sample_radii(s.size_distribution, s.particles, s.seed));
-  const double dt = planned_time_step(scene, s.options), chunk = double(kSettleChunk);
-  const double steps = std::ceil(std::floor(s.max_settle_time / dt) / chunk) * chunk;
-  return RunPlan::of(dt, steps);
+  const double dt = planned_time_step(scene, s.options);
+  return RunPlan::of(dt, process::settle_step_bound(s.max_settle_time, dt));
 }
 
 PackingResult run_packing(const PackingSpec& s, const std::function<bool(double)>& progress) {
   if (auto e = validate(s); !e.empty()) throw InvalidScene(std::move(e));
-  const auto radii = sample_radii(s.size_distribution, s.particles, s.seed);
-  Scene scene = packing_scene(s, radii);
+  Scene scene = packing_scene(s, sample_radii(s.size_distribution, s.particles, s.seed));
   PackingResult out;
   out.walls = scene.walls;
   out.domain = scene.domain;
   Simulation sim(std::move(scene), s.options);
   out.time_step = sim.time_step();
   out.threads = sim.threads();
-  double mass = 0;
-  for (double r : radii) mass += 4.0 / 3.0 * std::numbers::pi * r * r * r * s.material.density;
-  const auto limit = static_cast<std::uint64_t>(s.max_settle_time / sim.time_step());
-  for (std::uint64_t done = 0;; done += kSettleChunk) {
-    const Diagnostics d = sim.diagnostics();
-    const double rms = std::sqrt(2 * (d.kinetic_translational + d.kinetic_rotational) / mass);
-    if (done > 0 && rms < s.settle_speed) break;
-    if (done >= limit) {
-      out.warnings.push_back("not settled after max_settle_time (rms speed " + std::to_string(rms) + " m/s)");
-      break;
-    }
-    if (progress && !progress(std::min(0.99, double(done) / limit))) throw Cancelled();
-    sim.run(kSettleChunk);
-  }
+  RecoatingProgress stage_progress;
+  if (progress) stage_progress = [&](const RecoatingStage& st) { return progress(std::min(0.99, st.overall)); };
+  process::StageRunner stages({0.25 * s.max_settle_time / sim.time_step()}, stage_progress, {false, 0.0});
+  stages.attach(sim, 0.0, [&] { return out.walls; });
+  stages.settle("settle", s.settle_speed, s.max_settle_time, s.material.density);
+  out.warnings = std::move(stages.warnings);
   out.particles = sim.snapshot();
   const auto& p = out.particles;
   std::vector<double> tops;

@@ -1,0 +1,95 @@
+#include "process/layout.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace recoat::process {
+namespace {
+
+Box y_box(double x0, double x1, double z0, double z1, double width) {
+  return Box{Vec3(x0, -width, z0), Vec3(x1, 2 * width, z1)};  // spans the periodic y range
+}
+
+// The piston and the reservoir's side walls, their tops at `side_top`.
+std::vector<Wall> reservoir_part(const RecoatingSpec& s, const Layout& l, double side_top) {
+  const double W = s.bed_width;
+  return {
+      {"reservoir_piston", y_box(l.xr0, l.xr1, l.piston_top - l.w, l.piston_top, W), Vec3::Zero(), 1},
+      {"reservoir_wall", y_box(l.xr0 - s.blade_thickness, l.xr0, l.z_min - l.w, side_top, W), Vec3::Zero(), 1},
+      {"bed_left_wall", y_box(l.xr1, 0.0, l.z_min - l.w, side_top, W), Vec3::Zero(), 1},
+  };
+}
+
+double reservoir_top(const Layout& l) { return l.grid_top + 1e-4; }
+
+}  // namespace
+
+Layout Layout::of(const RecoatingSpec& s, double particle_volume) {
+  Layout l;
+  l.w = s.wall_thickness;
+  l.xr1 = -l.w;
+  l.xr0 = l.xr1 - s.reservoir_length;
+  // Settled powder height at a packing of about 0.55; start the piston so that its top sits a
+  // fifth of that below the bed edges: the blade sees no powder before the dose.
+  const double settled = particle_volume / (0.55 * s.reservoir_length * s.bed_width);
+  l.piston_top = -1.2 * settled - s.size_distribution.max_diameter;
+  const double pitch = s.size_distribution.max_diameter * 1.05;
+  const double per_layer = std::floor(s.reservoir_length / pitch) * std::floor(s.bed_width / pitch);
+  l.grid_top = l.piston_top + pitch * (std::ceil(s.particles / std::max(1.0, per_layer)) + 1);
+  l.x_min = l.xr0 - s.blade_thickness - l.w;
+  l.x_max = s.bed_length + l.w + s.overflow_length;
+  l.z_min = std::min(l.piston_top, -s.nominal_thickness) - 4 * l.w;
+  l.z_max = std::max(l.grid_top, s.blade_gap + s.blade_height) + 1e-4;
+  return l;
+}
+
+double sphere_volume_sum(const std::vector<double>& radii) {
+  double v = 0;
+  for (double r : radii) v += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  return v;
+}
+
+std::vector<Wall> process_walls(const RecoatingSpec& s, const Layout& l) {
+  const double W = s.bed_width, t0 = s.nominal_thickness, L = s.bed_length;
+  std::vector<Wall> walls = reservoir_part(s, l, 0.0);
+  walls.push_back({"bed_floor", y_box(0.0, L, -t0 - l.w, -t0, W), Vec3::Zero(), 1});
+  walls.push_back({"bed_right_wall", y_box(L, L + l.w, l.z_min - l.w, 0.0, W), Vec3::Zero(), 1});
+  walls.push_back({"blade", y_box(l.xr0 - s.blade_thickness, l.xr0, s.blade_gap, s.blade_gap + s.blade_height, W),
+                   Vec3::Zero(), 2});
+  return walls;
+}
+
+Domain process_domain(const RecoatingSpec& s, const Layout& l) {
+  Domain d;
+  d.lo = Vec3(l.x_min, 0, l.z_min);
+  d.hi = Vec3(l.x_max, s.bed_width, l.z_max);
+  d.periodic[0] = false;
+  d.periodic[1] = true;
+  d.periodic[2] = false;
+  return d;
+}
+
+std::vector<Wall> reservoir_walls(const RecoatingSpec& s, const Layout& l) {
+  return reservoir_part(s, l, reservoir_top(l) + l.w);
+}
+
+Domain reservoir_domain(const RecoatingSpec& s, const Layout& l) {
+  Domain d;
+  d.lo = Vec3(l.xr0 - 2 * l.w, 0, l.piston_top - 4 * l.w);
+  d.hi = Vec3(l.xr1 + 2 * l.w, s.bed_width, reservoir_top(l));
+  d.periodic[0] = false;
+  d.periodic[1] = true;
+  d.periodic[2] = false;
+  return d;
+}
+
+double blade_travel(const RecoatingSpec& s, const Layout& l) {
+  return (s.bed_length + l.w + s.blade_travel_past_bed) - (l.xr0 - s.blade_thickness);
+}
+
+double dose(const RecoatingSpec& s, double powder_top) {
+  return s.dose > 0 ? s.dose : -powder_top + 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
+}
+
+}  // namespace recoat::process
