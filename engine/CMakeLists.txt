@@ -1,6 +1,7 @@
 add_library(recoat_engine
   src/simulation.cpp
   src/forces.cpp
+  src/reference_forces.cpp
   src/validation.cpp
   src/powder.cpp
   src/neighbors/neighbor_search.cpp

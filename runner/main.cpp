@@ -25,6 +25,7 @@
 #include <sstream>
 #include <string>
 
+#include "recoat/atomic_file.hpp"
 #include "recoat/particles_csv.hpp"
 #include "recoat/result_file.hpp"
 #include "recoat/run_spec.hpp"
@@ -195,7 +196,7 @@ int cmd_analyze(int argc, char** argv) {
   fs::create_directories(out);
   nlohmann::json j = layer_metrics_json(m);
   j["particles"] = {{"total", centres.size()}, {"in_window", m.particles_in_window}};
-  write_file_atomically(out, "metrics.json", j.dump(2) + "\n");
+  write_file_atomically(fs::path(out) / "metrics.json", j.dump(2) + "\n");
   std::printf("packing fraction %.3f +- %.3f, layer height %.1f um +- %.1f um; wrote %s/metrics.json\n",
               m.packing_fraction.mean(), m.packing_fraction.stddev(), 1e6 * m.layer_height, 1e6 * m.layer_height_std,
               out.c_str());

@@ -18,6 +18,7 @@ add_executable(recoat_engine_tests
   engine/test_settled_bed.cpp
   engine/test_coulomb_spring.cpp
   engine/test_run_plan.cpp
+  engine/test_reference_forces.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
 # A few tests hold internal pieces (contact sub-models) to their invariants directly.
@@ -33,9 +34,11 @@ endif()
 gtest_discover_tests(recoat_engine_tests PROPERTIES LABELS engine TIMEOUT ${recoat_engine_timeout}
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
-add_executable(recoat_spec_tests spec/test_spec_json.cpp)
+add_executable(recoat_spec_tests spec/test_spec_json.cpp spec/test_against_schema.cpp)
 target_link_libraries(recoat_spec_tests PRIVATE recoat::spec recoat_flags GTest::gtest_main)
-gtest_discover_tests(recoat_spec_tests PROPERTIES LABELS spec TIMEOUT 60)
+target_compile_definitions(recoat_spec_tests PRIVATE RECOAT_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")
+gtest_discover_tests(recoat_spec_tests PROPERTIES LABELS spec TIMEOUT 120
+  ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 
 add_executable(recoat_pipeline_tests pipeline/test_settled_bed_folder.cpp)
 target_link_libraries(recoat_pipeline_tests PRIVATE recoat::pipeline recoat_flags GTest::gtest_main)

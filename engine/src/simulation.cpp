@@ -39,6 +39,8 @@ Simulation::Impl::Impl(Scene s, SimulationOptions o) : scene(std::move(s)), opt(
     field.pair_law.adhesion_kernel = true;
     for (auto& l : field.wall_laws) l.adhesion_kernel = true;
   }
+  if (opt.force_path == ForcePath::reference)
+    reference = std::make_unique<detail::ReferenceForces>(box, field.pair_law, field.wall_laws);
 
   const std::size_t n = scene.particles.size();
   p.x.resize(n); p.v.resize(n); p.w.resize(n);
@@ -167,7 +169,7 @@ void Simulation::Impl::rebuild() {
 }
 
 void Simulation::Impl::evaluate_forces() {
-  tally = field.compute(p, pairs, wall_lists, walls, dt);
+  tally = reference ? reference->compute(p, walls, dt) : field.compute(p, pairs, wall_lists, walls, dt);
   peak_overlap = std::max(peak_overlap, tally.max_rel_overlap);
   if (tally.max_rel_overlap > opt.max_relative_overlap) {
     Diagnosis d;

@@ -1,8 +1,10 @@
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "forces.hpp"
 #include "neighbors/neighbor_search.hpp"
+#include "reference_forces.hpp"
 #include "recoat/simulation.hpp"
 
 namespace recoat {
@@ -13,6 +15,7 @@ struct Simulation::Impl {
   detail::PeriodicBox box;
   detail::ParticleStore p;
   detail::ForceField field;
+  std::unique_ptr<detail::ReferenceForces> reference;  // ForcePath::reference only
   detail::PairList pairs, spare_pairs;
   std::vector<detail::WallState> walls;
   std::vector<detail::WallList> wall_lists;

@@ -76,11 +76,8 @@ double critical_time_step(const Scene& scene) {
     if (p.material < 0 || p.material >= static_cast<int>(scene.materials.size())) continue;
     m_min = std::min(m_min, 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3) * scene.materials[p.material].density);
   }
-  // Damping ratio of the linear spring-dashpot, zeta = -ln e / sqrt(pi^2 + ln^2 e).
-  auto zeta = [](double e) {
-    const double l = std::log(std::max(e, 1e-12));
-    return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
-  };
+  // The normal law's own damping ratio (critical, 1, at e = 0).
+  const auto zeta = [](double e) { return damping_ratio(e); };
   double zeta_max = 0.0;
   for (const auto& law : scene.interactions) {
     k_max = std::max(k_max, law.normal.stiffness);
@@ -103,6 +100,8 @@ double effective_skin(const Scene& scene, const SimulationOptions& options) {
 
 }  // namespace detail
 
+// Fields are named by their paths in the JSON specs (the custom kind's particles, walls and
+// numerics; every kind's numerics): the names a user wrote.
 std::vector<FieldError> validate(const Scene& scene, const SimulationOptions& opt) {
   Collector c;
   const Domain& d = scene.domain;
@@ -169,29 +168,31 @@ std::vector<FieldError> validate(const Scene& scene, const SimulationOptions& op
     }
   }
 
-  c.non_negative("options.time_step", opt.time_step);
-  c.non_negative("options.skin", opt.skin);
-  if (opt.threads < 0) c.add("options.threads", std::to_string(opt.threads), ">= 0 (0 = OpenMP default)");
-  c.positive("options.max_relative_overlap", opt.max_relative_overlap);
-  if (!(opt.kinetic_energy_factor > 1.0)) c.add("options.kinetic_energy_factor", text(opt.kinetic_energy_factor), "> 1");
-  if (opt.energy_check_interval < 1) c.add("options.energy_check_interval", "0", ">= 1");
-  c.non_negative("options.rest_speed", opt.rest_speed);
+  c.non_negative("numerics.time_step", opt.time_step);
+  c.non_negative("numerics.skin", opt.skin);
+  if (opt.threads < 0) c.add("numerics.threads", std::to_string(opt.threads), ">= 0 (0 = OpenMP default)");
+  c.positive("numerics.max_relative_overlap", opt.max_relative_overlap);
+  if (!(opt.kinetic_energy_factor > 1.0)) c.add("numerics.kinetic_energy_factor", text(opt.kinetic_energy_factor), "> 1");
+  if (opt.energy_check_interval < 1) c.add("numerics.energy_check_interval", "0", ">= 1");
+  c.non_negative("numerics.rest_speed", opt.rest_speed);
   if (!(opt.time_step_factor > 0.0 && opt.time_step_factor <= (opt.allow_unsafe_time_step ? 2.0 : 0.2)))
-    c.add("options.time_step_factor", text(opt.time_step_factor),
+    c.add("numerics.time_step_factor", text(opt.time_step_factor),
           opt.allow_unsafe_time_step ? "(0, 2]" : "(0, 0.2] (set allow_unsafe_time_step for more)");
+  if (opt.sleep.enabled && opt.force_path == ForcePath::reference)
+    c.add("numerics.sleep.enabled", "true", "false with the reference force path (it evaluates every pair)");
   if (opt.sleep.enabled) {
-    c.positive("options.sleep.speed", opt.sleep.speed);
-    c.positive("options.sleep.acceleration", opt.sleep.acceleration);
-    c.positive("options.sleep.window", opt.sleep.window);
-    c.non_negative("options.sleep.wake_distance", opt.sleep.wake_distance);
-    if (opt.sleep.check_interval < 1) c.add("options.sleep.check_interval", "0", ">= 1 step");
+    c.positive("numerics.sleep.speed", opt.sleep.speed);
+    c.positive("numerics.sleep.acceleration", opt.sleep.acceleration);
+    c.positive("numerics.sleep.window", opt.sleep.window);
+    c.non_negative("numerics.sleep.wake_distance", opt.sleep.wake_distance);
+    if (opt.sleep.check_interval < 1) c.add("numerics.sleep.check_interval", "0", ">= 1 step");
   }
   if (!c.errors.empty()) return c.errors;
 
   // Checks that need a valid scene.
   const double bound = detail::critical_time_step(scene);
   if (opt.time_step > bound && !opt.allow_unsafe_time_step)
-    c.add("options.time_step", text(opt.time_step),
+    c.add("numerics.time_step", text(opt.time_step),
           "<= " + text(bound) + " s = 0.2*sqrt(m_min/k_N) (shortened for strong damping) for this scene (set allow_unsafe_time_step to override)");
   const detail::ResolvedLaw pp(scene.interactions[0]);
   const double range = 2.0 * r_max + pp.reach() + detail::effective_skin(scene, opt);

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "recoat/atomic_file.hpp"
+
 namespace recoat {
 namespace {
 
@@ -169,15 +171,6 @@ std::string step_name(std::size_t k) {
   return b;
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
 
 std::string particles_xmf(const std::vector<std::pair<double, std::size_t>>& steps, const std::string& h5 = "result.h5") {
   std::ostringstream x;
@@ -253,7 +246,7 @@ std::string field_xmf(const std::vector<std::pair<std::string, std::string>>& fi
 // rename; on any failure the temporary is removed and nothing appears under dst.
 template <class Body>
 void write_h5_atomically(const fs::path& dst, const std::string& units, const std::string& spec_json, Body&& body) {
-  const fs::path tmp = dst.parent_path() / ("." + dst.filename().string() + ".tmp");
+  const fs::path tmp = temporary_beside(dst);
   const hid_t file = checked(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "H5Fcreate");
   try {
     string_attribute(file, "units", units);
@@ -309,12 +302,12 @@ void write_result_files(const fs::path& dir, const RecoatingResult& r, const std
     }
     H5Gclose(walls);
   });
-  write_text(dir / "result-particles.xmf", particles_xmf(steps));
-  write_text(dir / "result-walls.xmf", walls_xmf(wall_steps, "result.h5"));
+  write_file_atomically(dir / "result-particles.xmf", particles_xmf(steps));
+  write_file_atomically(dir / "result-walls.xmf", walls_xmf(wall_steps, "result.h5"));
   const double t0 = m.nominal_thickness > 0 ? m.nominal_thickness : 1.0;
-  write_text(dir / "result-profile.xmf",
+  write_file_atomically(dir / "result-profile.xmf",
              field_xmf({{"surface_profile", "/fields/surface_profile/value"}}, m.surface_profile, 0.0, t0));
-  write_text(dir / "result-packing.xmf",
+  write_file_atomically(dir / "result-packing.xmf",
              field_xmf({{"packing_fraction", "/fields/packing_fraction/value"},
                         {"packing_fraction_nominal", "/fields/packing_fraction_nominal/value"}},
                        m.packing_fraction, 0.0, t0));
@@ -337,10 +330,10 @@ void write_trajectory_files(const fs::path& dir, const CustomResult& r, const st
     }
     H5Gclose(walls);
   });
-  write_text(dir / "trajectory-particles.xmf", particles_xmf(steps, "trajectory.h5"));
+  write_file_atomically(dir / "trajectory-particles.xmf", particles_xmf(steps, "trajectory.h5"));
   // A scene without walls gets no walls sidecar (an empty grid is no picture).
   if (!wall_steps.empty() && wall_steps.front().second > 0)
-    write_text(dir / "trajectory-walls.xmf", walls_xmf(wall_steps, "trajectory.h5"));
+    write_file_atomically(dir / "trajectory-walls.xmf", walls_xmf(wall_steps, "trajectory.h5"));
 }
 
 void read_particles_h5(const fs::path& path, std::vector<Vec3>& centres, std::vector<double>& radii) {

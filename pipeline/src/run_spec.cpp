@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "recoat/atomic_file.hpp"
 #include "recoat/result_file.hpp"
 #include "recoat/spec_json.hpp"
 
@@ -41,8 +42,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 RunOutcome finish(const fs::path& out, std::string kind, std::string metrics_file, nlohmann::json metrics,
                   const ParticleSnapshot& particles, double wall_time, std::vector<std::string> warnings,
                   std::string summary) {
-  write_file_atomically(out, "particles.csv", csv_particles(particles));
-  write_file_atomically(out, metrics_file, metrics.dump(2) + "\n");
+  write_file_atomically(out / "particles.csv", csv_particles(particles));
+  write_file_atomically(out / metrics_file, metrics.dump(2) + "\n");
   return {std::move(kind), std::move(metrics), std::move(metrics_file), std::move(warnings), std::move(summary),
           wall_time};
 }
@@ -145,19 +146,5 @@ RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const fs
   return run_recoating_kind(doc, text, out, threads, progress, settled_beds, settled_beds_max_bytes);
 }
 
-void write_file_atomically(const fs::path& dir, const std::string& name, const std::string& content) {
-  const fs::path tmp = dir / ("." + name + ".tmp"), dst = dir / name;
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
-  }
-  fs::rename(tmp, dst);
-}
 
 }  // namespace recoat

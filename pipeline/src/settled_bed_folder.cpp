@@ -1,15 +1,14 @@
 #include "recoat/settled_bed_folder.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <type_traits>
 #include <vector>
-#include <unistd.h>
 
+#include "recoat/atomic_file.hpp"
 #include "recoat/sha256.hpp"
 
 namespace recoat {
@@ -147,24 +146,12 @@ void SettledBedFolder::save(const std::string& key, const SettledBed& bed) {
   w.array(p.force);
   w.array(p.torque);
   w.bytes += kEnd;
-  static std::atomic<unsigned> counter{0};
   std::error_code ec;
   fs::create_directories(dir_, ec);
   const fs::path dst = file_for(key);
-  const fs::path tmp = dir_ / ("." + dst.filename().string() + "." + std::to_string(::getpid()) + "." +
-                               std::to_string(counter++) + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << w.bytes;
-    out.flush();
-    if (!out) {
-      fs::remove(tmp, ec);
-      return;
-    }
-  }
-  fs::rename(tmp, dst, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
+  try {
+    write_file_atomically(dst, w.bytes);
+  } catch (const std::runtime_error&) {
     return;
   }
   evict_beyond_limit(dst);

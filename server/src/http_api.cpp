@@ -102,18 +102,6 @@ bool plain_file_name(const std::string& name) {
   return std::regex_match(name, ok) && name.find("..") == std::string::npos;
 }
 
-// The methods each route answers, for 405 and its Allow header (keep in step with routes()).
-std::string allowed_methods(const std::string& path) {
-  static const std::vector<std::pair<std::regex, const char*>> table = {
-      {std::regex("/v1/(health|openapi\\.json|schemas|schemas/[^/]+)"), "GET"},
-      {std::regex("/v1/jobs"), "GET, POST"},
-      {std::regex("/v1/jobs/[0-9a-f]{16}"), "GET, DELETE"},
-      {std::regex("/v1/jobs/[0-9a-f]{16}/(metrics|files|files/.+)"), "GET"}};
-  for (const auto& [re, methods] : table)
-    if (std::regex_match(path, re)) return methods;
-  return "";
-}
-
 }  // namespace
 
 HttpApi::HttpApi(JobService& service, HttpConfig config)
@@ -135,9 +123,28 @@ int HttpApi::bind() {
 void HttpApi::serve() { http_->serve(); }
 void HttpApi::stop() { http_->stop_serving(); }
 
+// The methods each route answers, for 405 and its Allow header: from the routes themselves.
+std::string HttpApi::allowed_methods(const std::string& path) const {
+  std::string methods;
+  for (const char* m : {"GET", "POST", "DELETE"})  // in this order, whatever the registration order
+    for (const auto& [pattern, method] : route_methods_)
+      if (method == m && std::regex_match(path, pattern)) {
+        methods += (methods.empty() ? "" : ", ") + method;
+        break;
+      }
+  return methods;
+}
+
 void HttpApi::routes() {
   httplib::Server& s = *http_;
   s.set_payload_max_length(config_.max_body_bytes);
+  // Every route is registered here and only here, with its method.
+  auto add = [&](const std::string& method, const std::string& pattern, httplib::Server::Handler handler) {
+    route_methods_.emplace_back(std::regex(pattern), method);
+    if (method == "GET") s.Get(pattern, std::move(handler));
+    else if (method == "POST") s.Post(pattern, std::move(handler));
+    else if (method == "DELETE") s.Delete(pattern, std::move(handler));
+  };
   s.set_logger([](const httplib::Request& req, const httplib::Response& res) {
     log_event("request", {{"method", req.method},
                           {"path", req.path},
@@ -201,7 +208,7 @@ void HttpApi::routes() {
       return refuse(400, "bad-request", "Ambiguous body length",
                     "a request has one Content-Length or Transfer-Encoding: chunked, not both or two");
     // A method the route does not answer gets 405.
-    const std::string allowed = allowed_methods(req.path);
+    const std::string allowed = allowed_methods(req.path);  // from the routes registered below
     const std::string methods = ", " + allowed + (allowed.find("GET") != std::string::npos ? ", HEAD," : ",");
     if (!allowed.empty() && methods.find(", " + req.method + ",") == std::string::npos) {
       res.set_header("Allow", allowed);
@@ -239,7 +246,7 @@ void HttpApi::routes() {
     return *job;
   };
 
-  s.Get("/v1/health", [this](const httplib::Request&, httplib::Response& res) {
+  add("GET", "/v1/health", [this](const httplib::Request&, httplib::Response& res) {
     const auto c = service_.counts();
     const ServiceConfig& k = service_.config();
     send_json(res, 200,
@@ -259,15 +266,15 @@ void HttpApi::routes() {
                  {"max_connections", config_.connections.max_connections},
                  {"request_timeout", config_.connections.request_timeout.count() / 1000.0}}}});
   });
-  s.Get("/v1/openapi.json", [](const httplib::Request&, httplib::Response& res) {
+  add("GET", "/v1/openapi.json", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(openapi_document(), kJson);
   });
-  s.Get("/v1/schemas", [](const httplib::Request&, httplib::Response& res) {
+  add("GET", "/v1/schemas", [](const httplib::Request&, httplib::Response& res) {
     json names = json::array();
     for (const auto& [name, text] : embedded_schemas()) names.push_back({{"name", name}, {"href", "/v1/schemas/" + name}});
     send_json(res, 200, {{"schemas", names}});
   });
-  s.Get(R"(/v1/schemas/([^/]+))", guarded([](const httplib::Request& req, httplib::Response& res) {
+  add("GET", R"(/v1/schemas/([^/]+))", guarded([](const httplib::Request& req, httplib::Response& res) {
     const auto& all = embedded_schemas();
     const auto it = all.find(req.matches[1].str());
     if (it == all.end())
@@ -275,23 +282,23 @@ void HttpApi::routes() {
     res.set_content(it->second, "application/schema+json");
   }));
 
-  s.Post("/v1/jobs", guarded([this](const httplib::Request& req, httplib::Response& res) {
+  add("POST", "/v1/jobs", guarded([this](const httplib::Request& req, httplib::Response& res) {
     const auto r = service_.submit(req.body, req.get_header_value("Idempotency-Key"));
     res.set_header("Location", "/v1/jobs/" + r.job.id);
     if (!r.created) res.set_header("Idempotent-Replayed", "true");
     send_json(res, r.created ? 201 : 200, job_json(r.job));
   }));
-  s.Get("/v1/jobs", guarded([this](const httplib::Request& req, httplib::Response& res) {
+  add("GET", "/v1/jobs", guarded([this](const httplib::Request& req, httplib::Response& res) {
     const JobPage page =
         service_.list(req.get_param_value("state"), req.get_param_value("limit"), req.get_param_value("page_token"));
     json jobs = json::array();
     for (const auto& j : page.jobs) jobs.push_back(job_json(j));
     send_json(res, 200, {{"jobs", jobs}, {"next_page_token", page.next_page_token.empty() ? json(nullptr) : json(page.next_page_token)}});
   }));
-  s.Get(R"(/v1/jobs/([0-9a-f]{16}))", guarded([job_or_404](const httplib::Request& req, httplib::Response& res) {
+  add("GET", R"(/v1/jobs/([0-9a-f]{16}))", guarded([job_or_404](const httplib::Request& req, httplib::Response& res) {
     send_json(res, 200, job_json(job_or_404(req.matches[1].str())));
   }));
-  s.Delete(R"(/v1/jobs/([0-9a-f]{16}))", guarded([this, job_or_404](const httplib::Request& req, httplib::Response& res) {
+  add("DELETE", R"(/v1/jobs/([0-9a-f]{16}))", guarded([this, job_or_404](const httplib::Request& req, httplib::Response& res) {
     const std::string id = req.matches[1].str();
     switch (service_.cancel_or_delete(id)) {
       case JobService::Removal::deleted: res.status = 204; break;
@@ -306,16 +313,16 @@ void HttpApi::routes() {
                          "job " + id + " is " + to_string(job.state) + (job.error.empty() ? "" : ": " + job.error));
     return job;
   };
-  s.Get(R"(/v1/jobs/([0-9a-f]{16})/metrics)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
+  add("GET", R"(/v1/jobs/([0-9a-f]{16})/metrics)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
     res.set_content(json::parse(finished_job(req.matches[1].str()).metrics).dump(2) + "\n", kJson);
   }));
-  s.Get(R"(/v1/jobs/([0-9a-f]{16})/files)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
+  add("GET", R"(/v1/jobs/([0-9a-f]{16})/files)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
     const JobRecord job = finished_job(req.matches[1].str());
     json files = json::parse(job.files);
     for (auto& f : files) f["href"] = "/v1/jobs/" + job.id + "/files/" + f["name"].get<std::string>();
     send_json(res, 200, {{"job", job.id}, {"files", files}});
   }));
-  s.Get(R"(/v1/jobs/([0-9a-f]{16})/files/(.+))", guarded([this, finished_job](const httplib::Request& req, httplib::Response& res) {
+  add("GET", R"(/v1/jobs/([0-9a-f]{16})/files/(.+))", guarded([this, finished_job](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[2].str();
     if (!plain_file_name(name))
       throw ServiceError(ServiceError::bad_request, "Bad file name", "a file is named by one plain name from the manifest",

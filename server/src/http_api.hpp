@@ -4,7 +4,10 @@
 // between HTTP and the JobService.
 #include <chrono>
 #include <memory>
+#include <regex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "job_service.hpp"
 
@@ -39,9 +42,11 @@ class HttpApi {
 
  private:
   void routes();
+  std::string allowed_methods(const std::string& path) const;
   JobService& service_;
   HttpConfig config_;
   std::unique_ptr<BoundedServer> http_;
+  std::vector<std::pair<std::regex, std::string>> route_methods_;  // pattern, method
 };
 
 }  // namespace recoat::server

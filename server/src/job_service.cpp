@@ -118,8 +118,9 @@ JobService::Submitted JobService::submit(const std::string& body, const std::str
     limits.push_back({plan.kind == "custom" ? "particles" : "powder.particles", std::to_string(plan.particles),
                       "at most " + std::to_string(config_.max_particles) + " particles on this server (--max-particles)"});
   if (plan.max_simulated_time > config_.max_simulated_time)
-    limits.push_back({plan.kind == "custom" ? "duration" : "process",
-                      "up to " + number(plan.max_simulated_time) + " s of simulated time",
+    // Named by the field that bounds most of it: three settles of up to max_settle_time each.
+    limits.push_back({plan.kind == "custom" ? "duration" : "process.max_settle_time",
+                      "up to " + number(plan.max_simulated_time) + " s of simulated time (settles, dose and spread)",
                       "at most " + number(config_.max_simulated_time) + " s on this server (--max-simulated-time)"});
   if (!(plan.max_particle_steps <= config_.max_particle_steps)) {  // NaN is over, too
     // Named where the user can lower it: the time step if the spec sets one, else the particles.

@@ -13,6 +13,7 @@
 #include "http_api.hpp"
 #include "job_service.hpp"
 #include "log.hpp"
+#include "recoat/atomic_file.hpp"
 
 using namespace recoat::server;
 
@@ -116,8 +117,7 @@ int main(int argc, char** argv) {
     HttpApi api(jobs, http);
     const int port = api.bind();
     if (!port_file.empty()) {
-      std::ofstream(port_file + ".tmp") << port << "\n";
-      std::rename((port_file + ".tmp").c_str(), port_file.c_str());
+      recoat::write_file_atomically(port_file, std::to_string(port) + "\n");
     }
     log_event("listening", {{"url", "http://" + http.host + ":" + std::to_string(port)},
                             {"data", service.data_dir.string()},

@@ -176,15 +176,15 @@ ContactLaw read_law(Reader& r, const ContactLaw& base, bool stiffness_from_gamma
 }
 
 void read_powder(Reader& powder, SizeDistribution& psd_out, std::uint64_t& seed, std::size_t& particles, Material& material) {
-  material.density = powder.number("density", 4430, 0, 1e5, true, false, "kg/m^3");
+  material.density = powder.number("density", material.density, 0, 1e5, true, false, "kg/m^3");
   particles = powder.integer("particles", particles, 1, 5'000'000);
   seed = powder.integer("seed", seed, 0, std::numeric_limits<std::uint64_t>::max());
   Reader psd = powder.object("size_distribution");
-  psd_out.median_diameter = psd.number("median_diameter", 34e-6, 0, 1e-2, true, false, "m");
-  psd_out.sigma = psd.number("sigma", 0.3076, 0, 3);
-  psd_out.min_diameter = psd.number("min_diameter", 20e-6, 0, 1e-2, true, false, "m");
-  psd_out.max_diameter = psd.number("max_diameter", 44e-6, 0, 1e-2, true, false, "m");
-  psd_out.clamp = psd.choice("truncation", "reject", {"reject", "clamp"}) == "clamp";
+  psd_out.median_diameter = psd.number("median_diameter", psd_out.median_diameter, 0, 1e-2, true, false, "m");
+  psd_out.sigma = psd.number("sigma", psd_out.sigma, 0, 3);
+  psd_out.min_diameter = psd.number("min_diameter", psd_out.min_diameter, 0, 1e-2, true, false, "m");
+  psd_out.max_diameter = psd.number("max_diameter", psd_out.max_diameter, 0, 1e-2, true, false, "m");
+  psd_out.clamp = psd.choice("truncation", psd_out.clamp ? "clamp" : "reject", {"reject", "clamp"}) == "clamp";
   psd.finish();
   powder.finish();
 }
@@ -208,10 +208,10 @@ void read_particle_and_substrate_laws(Reader& root, ContactLaw& particle, std::o
 }
 
 void read_numerics(Reader& numerics, SimulationOptions& o) {
-  o.time_step = numerics.number("time_step", 0.0, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
-  o.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", false);
-  o.skin = numerics.number("skin", 0.0, 0, 1e-3, false, false, "m (0: half the smallest radius)");
-  o.threads = static_cast<int>(numerics.integer("threads", 0, 0, 256));
+  o.time_step = numerics.number("time_step", o.time_step, 0, 1, false, false, "s (0: 0.2*sqrt(m_min/k_N))");
+  o.allow_unsafe_time_step = numerics.boolean("allow_unsafe_time_step", o.allow_unsafe_time_step);
+  o.skin = numerics.number("skin", o.skin, 0, 1e-3, false, false, "m (0: half the smallest radius)");
+  o.threads = static_cast<int>(numerics.integer("threads", o.threads, 0, 256));
   o.max_relative_overlap = numerics.number("max_relative_overlap", o.max_relative_overlap, 0, 10, true);
   o.time_step_factor = numerics.number("time_step_factor", o.time_step_factor, 0, 2, true, false,
                                        "(time step / sqrt(m_min/k_N); above 0.2 only with allow_unsafe_time_step)");
@@ -392,8 +392,8 @@ RecoatingSpec parse_recoating_spec(const json& j) {
 
   Reader met = root.object("metrics");
   Reader win = met.object("window");
-  s.window_x0 = win.number("x0", 0.0, 0, 0.1, false, false, "m from the bed's left edge");
-  s.window_x1 = win.number("x1", 0.0, 0, 0.1, false, false, "m from the bed's left edge (x1 <= x0: central 60 %)");
+  s.window_x0 = win.number("x0", s.window_x0, 0, 0.1, false, false, "m from the bed's left edge");
+  s.window_x1 = win.number("x1", s.window_x1, 0, 0.1, false, false, "m from the bed's left edge (x1 <= x0: central 60 %)");
   win.finish();
   s.metrics.ray_spacing = met.number("ray_spacing", s.metrics.ray_spacing, 0, 1e-3, true, false, "m");
   s.metrics.profile_cell = met.number("profile_cell", s.metrics.profile_cell, 0, 1e-2, true, false, "m");
@@ -403,8 +403,8 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   met.finish();
 
   Reader output = root.object("output");
-  s.stage_snapshots = output.boolean("stage_snapshots", true);
-  s.snapshot_interval = output.number("snapshot_interval", 0.0, 0, 100, false, false, "s of simulated time (0: none)");
+  s.stage_snapshots = output.boolean("stage_snapshots", s.stage_snapshots);
+  s.snapshot_interval = output.number("snapshot_interval", s.snapshot_interval, 0, 100, false, false, "s of simulated time (0: none)");
   output.finish();
   Reader numerics = root.object("numerics");
   read_numerics(numerics, s.options);

@@ -98,7 +98,7 @@ TEST(Recoating, BadSpecNamesEachField) {
   const auto errors = validate(s);
   std::vector<std::string> fields;
   for (const auto& e : errors) fields.push_back(e.field);
-  for (const char* f : {"bed_length", "blade_speed", "particles"})
+  for (const char* f : {"bed.length", "blade.speed", "powder.particles"})  // JSON paths
     EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << f;
   EXPECT_THROW(run_recoating(s), InvalidScene);
 }

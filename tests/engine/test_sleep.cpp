@@ -113,7 +113,7 @@ TEST(Sleep, BadOptionsAreRefusedByName) {
     FAIL() << "accepted sleep.speed = 0";
   } catch (const InvalidScene& e) {
     ASSERT_FALSE(e.errors().empty());
-    EXPECT_EQ(e.errors()[0].field, "options.sleep.speed");
+    EXPECT_EQ(e.errors()[0].field, "numerics.sleep.speed");
   }
 }
 

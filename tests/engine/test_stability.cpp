@@ -29,9 +29,9 @@ TEST(Stability, TimeStepAboveBoundIsRefusedWithTheBound) {
     FAIL() << "expected InvalidScene";
   } catch (const InvalidScene& e) {
     ASSERT_EQ(e.errors().size(), 1u);
-    EXPECT_EQ(e.errors()[0].field, "options.time_step");
+    EXPECT_EQ(e.errors()[0].field, "numerics.time_step");
     EXPECT_NE(e.errors()[0].allowed.find("0.2*sqrt(m_min/k_N)"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("options.time_step"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("numerics.time_step"), std::string::npos);
   }
 }
 

@@ -136,7 +136,7 @@ TEST(SpecJson, SyntaxErrorsGiveLineAndColumnNotTheLibrarysWords) {
 
 TEST(SpecJson, CrossFieldChecksComeFromTheEngine) {
   const auto e = errors_of({{"bed", {{"nominal_thickness", 5e-6}}}, {"blade", {{"gap", 0}}}});
-  EXPECT_NE(find(e, "nominal_thickness"), nullptr);
+  EXPECT_NE(find(e, "bed.nominal_thickness"), nullptr);
 }
 
 TEST(SpecJson, MetricsDocumentHasTheAgreedKeys) {

@@ -71,6 +71,12 @@ enum class NeighborSearch {
   brute_force  // all pairs, O(N^2): the reference the tests hold the fast path to
 };
 
+enum class ForcePath {
+  fast,      // the kernels over the neighbour lists, split between threads
+  reference  // every pair and wall in id order on one thread, history by id: what the tests
+             // hold the fast path to (slow, O(N^2); no sleeping)
+};
+
 // Particles at rest far from any moving wall sleep: they are neither integrated nor do their
 // contacts with other sleepers cost anything, until something moving comes within reach.
 // Every check_interval steps a free particle counts as calm when |v| < speed, |w| R < speed and
@@ -102,6 +108,7 @@ struct SimulationOptions {
   bool allow_unsafe_time_step = false;
   int threads = 0;  // OpenMP threads; 0 = OpenMP's default
   NeighborSearch neighbor_search = NeighborSearch::cell_grid;
+  ForcePath force_path = ForcePath::fast;
   // Verlet skin [m]; 0 selects half the smallest radius. Lists are rebuilt when some particle
   // has moved more than half of it (or, for walls, particle plus wall travel exceeds it).
   double skin = 0.0;

@@ -39,7 +39,7 @@ Prepared prepare(const RecoatingSpec& s) {
 
 void require_all_placed(const Scene& scene, const RecoatingSpec& s) {
   if (scene.particles.size() < s.particles)
-    throw InvalidScene({{"particles", std::to_string(s.particles),
+    throw InvalidScene({{"powder.particles", std::to_string(s.particles),
                          "<= " + std::to_string(scene.particles.size()) + " (the reservoir grid is full)"}});
 }
 

@@ -16,6 +16,8 @@ ContactLaw paper_reference_law() {
   return law;
 }
 
+// Fields are named by their paths in the JSON spec (schemas/recoating-spec.schema.json), the
+// names a user wrote.
 std::vector<FieldError> validate(const RecoatingSpec& s) {
   std::vector<FieldError> e;
   auto text = [](double v) {
@@ -26,32 +28,37 @@ std::vector<FieldError> validate(const RecoatingSpec& s) {
   auto positive = [&](const char* f, double v) {
     if (!(v > 0 && std::isfinite(v))) e.push_back({f, text(v), "> 0 and finite"});
   };
-  positive("bed_length", s.bed_length);
-  positive("bed_width", s.bed_width);
-  positive("nominal_thickness", s.nominal_thickness);
-  positive("reservoir_length", s.reservoir_length);
-  positive("wall_thickness", s.wall_thickness);
-  positive("blade_thickness", s.blade_thickness);
-  positive("blade_height", s.blade_height);
-  positive("overflow_length", s.overflow_length);
-  positive("piston_speed", s.piston_speed);
-  positive("blade_speed", s.blade_speed);
-  positive("settle_speed", s.settle_speed);
-  positive("max_settle_time", s.max_settle_time);
-  if (!(s.blade_gap >= 0 && std::isfinite(s.blade_gap))) e.push_back({"blade_gap", text(s.blade_gap), ">= 0 and finite"});
-  if (!(s.dose >= 0 && std::isfinite(s.dose))) e.push_back({"dose", text(s.dose), ">= 0 (0: automatic)"});
-  if (!(s.blade_travel_past_bed >= 0)) e.push_back({"blade_travel_past_bed", text(s.blade_travel_past_bed), ">= 0"});
-  if (s.particles < 1) e.push_back({"particles", "0", ">= 1"});
-  if (!(s.material.density > 0)) e.push_back({"material.density", text(s.material.density), "> 0"});
-  if (!(s.size_distribution.median_diameter > 0 && s.size_distribution.min_diameter > 0 &&
-        s.size_distribution.max_diameter >= s.size_distribution.min_diameter && s.size_distribution.sigma >= 0))
-    e.push_back({"size_distribution", "median " + text(s.size_distribution.median_diameter) + ", [" +
-                                          text(s.size_distribution.min_diameter) + ", " +
-                                          text(s.size_distribution.max_diameter) + "]",
-                 "median > 0, sigma >= 0, 0 < min_diameter <= max_diameter"});
-  if (e.empty() && s.nominal_thickness + s.blade_gap < s.size_distribution.min_diameter)
-    e.push_back({"nominal_thickness", text(s.nominal_thickness),
-                 ">= min_diameter - blade_gap: otherwise no particle fits under the blade"});
+  auto non_negative = [&](const char* f, double v, const char* allowed) {
+    if (!(v >= 0 && std::isfinite(v))) e.push_back({f, text(v), allowed});
+  };
+  positive("bed.length", s.bed_length);
+  positive("bed.width", s.bed_width);
+  positive("bed.nominal_thickness", s.nominal_thickness);
+  positive("bed.reservoir_length", s.reservoir_length);
+  positive("bed.wall_thickness", s.wall_thickness);
+  positive("bed.overflow_length", s.overflow_length);
+  positive("blade.thickness", s.blade_thickness);
+  positive("blade.height", s.blade_height);
+  positive("blade.speed", s.blade_speed);
+  positive("process.piston_speed", s.piston_speed);
+  positive("process.settle_speed", s.settle_speed);
+  positive("process.max_settle_time", s.max_settle_time);
+  non_negative("blade.gap", s.blade_gap, ">= 0 and finite");
+  non_negative("process.dose", s.dose, ">= 0 (0: automatic)");
+  non_negative("process.blade_travel_past_bed", s.blade_travel_past_bed, ">= 0 and finite");
+  if (s.particles < 1) e.push_back({"powder.particles", "0", ">= 1"});
+  positive("powder.density", s.material.density);
+  const SizeDistribution& d = s.size_distribution;
+  positive("powder.size_distribution.median_diameter", d.median_diameter);
+  positive("powder.size_distribution.min_diameter", d.min_diameter);
+  non_negative("powder.size_distribution.sigma", d.sigma, ">= 0 and finite");
+  if (!(d.max_diameter >= d.min_diameter && std::isfinite(d.max_diameter)))
+    e.push_back({"powder.size_distribution.max_diameter", text(d.max_diameter),
+                 ">= min_diameter (" + text(d.min_diameter) + ") and finite"});
+  if (e.empty() && s.nominal_thickness + s.blade_gap < d.min_diameter)
+    e.push_back({"bed.nominal_thickness", text(s.nominal_thickness),
+                 ">= powder.size_distribution.min_diameter - blade.gap (" + text(d.min_diameter - s.blade_gap) +
+                     "): otherwise no particle fits under the blade"});
   return e;
 }
 

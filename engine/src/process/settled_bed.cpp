@@ -52,6 +52,7 @@ std::string settling_key(const RecoatingSpec& s) {
   put(o, "allow_unsafe_time_step", n.allow_unsafe_time_step);
   put(o, "threads", n.threads);  // sums are in thread order: the count changes the round-off
   put(o, "neighbor_search", static_cast<int>(n.neighbor_search));
+  put(o, "force_path", static_cast<int>(n.force_path));
   put(o, "skin", n.skin);
   put(o, "sort_particles", n.sort_particles);
   put(o, "max_relative_overlap", n.max_relative_overlap);

@@ -59,7 +59,4 @@ RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const st
                     const std::filesystem::path& settled_beds = {},
                     std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes);
 
-// Writes `content` to dir/name through a temporary file and a rename.
-void write_file_atomically(const std::filesystem::path& dir, const std::string& name, const std::string& content);
-
 }  // namespace recoat
