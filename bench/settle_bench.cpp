@@ -1,4 +1,4 @@
-// Settling throughput benchmark (engine issue): N log-normal particles (model.md section 9,
+// Settling throughput benchmark (engine issue): N log-normal particles (docs/model.md section 9,
 // fit A) start on a jittered Cartesian grid about ten layers high in a box periodic in x and y,
 // and settle onto a substrate under gravity, with gamma = 0 and gamma = gamma_0 = 1e-4 J/m^2.
 // Nothing is skipped. Prints one JSON object per run: particle-steps per second and ns per

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   scene.particles = recoat::place_on_grid(radii, {0, 0, 0}, {side, side, height}, 0.05, 1.0, seed);
   auto& law = scene.interactions[0];
   law.adhesion.surface_energy = gamma;
-  law.normal.stiffness = 0.05 * std::max(1.0, gamma / 1e-4);  // k_N scaled with gamma (model.md 3)
+  law.normal.stiffness = 0.05 * std::max(1.0, gamma / 1e-4);  // k_N scaled with gamma (docs/model.md 3)
   scene.walls.push_back({"substrate", recoat::Plane{{0, 0, 0}, {0, 0, 1}}, {0, 0, 0}, 0});
 
   recoat::SimulationOptions opt;

@@ -55,6 +55,9 @@ if(NOT RECOAT_PYTHON)
   find_program(RECOAT_PYTHON python3 REQUIRED)
 endif()
 
+add_test(NAME docs.citations COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_citations.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.citations PROPERTIES LABELS docs TIMEOUT 60)
+
 add_test(NAME schemas.contract COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schemas/test_schemas.py
          ${PROJECT_SOURCE_DIR}/schemas ${PROJECT_SOURCE_DIR}/examples $<TARGET_FILE:recoat>)
 set_tests_properties(schemas.contract PROPERTIES LABELS schemas TIMEOUT 120)

@@ -363,7 +363,7 @@ RecoatingSpec parse_recoating_spec(const json& j) {
   Reader powder = root.object("powder");
   read_powder(powder, s.size_distribution, s.seed, s.particles, s.material);
 
-  // k_N follows the particle surface energy unless given (model.md section 3); walls share it.
+  // k_N follows the particle surface energy unless given (docs/model.md section 3); walls share it.
   read_particle_and_substrate_laws(root, s.particle_particle, s.particle_substrate);
   Reader blade = root.object("blade");
   s.blade_speed = blade.number("speed", s.blade_speed, 0, 10, true, false, "m/s");

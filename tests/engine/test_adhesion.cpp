@@ -31,7 +31,7 @@ double expected_force(double g, double r_eff, double k) {
 }
 
 TEST(Adhesion, ConstantsMatchModelTable) {
-  EXPECT_NEAR(g0(), 7.28e-9, 0.01e-9);      // model.md table, gamma_0
+  EXPECT_NEAR(g0(), 7.28e-9, 0.01e-9);      // docs/model.md table, gamma_0
   EXPECT_NEAR(gstar(), 72.8e-9, 0.1e-9);
   EXPECT_NEAR(4 * M_PI * kGamma * 8.5e-6, 1.068e-8, 0.001e-8);  // two 34 um particles
 }
@@ -67,7 +67,7 @@ TEST(Adhesion, WallForceGapCurveUsesParticleRadius) {
 }
 
 TEST(Adhesion, PotentialIsMinusIntegralOfForce) {
-  // Central difference of the reported adhesive energy against the force (model.md Q17).
+  // Central difference of the reported adhesive energy against the force (docs/model.md Q17).
   const double ri = 15e-6, rj = 15e-6, r_eff = 7.5e-6;
   auto energy_at = [&](double g) {
     Scene s = empty_scene();
@@ -95,7 +95,7 @@ TEST(Adhesion, ParticleRestsOnSubstrateAtPullOffPlusWeightOverStiffness) {
   const double delta = r - sim.snapshot().position[0].z();
   const double expect = (4 * M_PI * kGamma * r + m * 9.81) / k;
   EXPECT_NEAR(delta, expect, 1e-6 * expect);
-  EXPECT_GT(expect, 0.025 * r);  // c_g = 4 pi gamma / k_N = 2.5 % (model.md section 3), plus weight
+  EXPECT_GT(expect, 0.025 * r);  // c_g = 4 pi gamma / k_N = 2.5 % (docs/model.md section 3), plus weight
 }
 
 // A sphere hanging under a fixed one separates exactly when its weight exceeds F_po.

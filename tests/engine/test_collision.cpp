@@ -1,8 +1,8 @@
-// Binary normal collisions against the linear damped oscillator (model.md section 3):
+// Binary normal collisions against the linear damped oscillator (docs/model.md section 3):
 //   delta(t) = v0/w_d exp(-zeta w0 t) sin(w_d t),  w0 = sqrt(k/m_eff),  w_d = w0 sqrt(1 - zeta^2),
 // so without the tension cut-off the contact lasts pi/w_d and the restitution is exactly e;
 // with the cut-off the force vanishes at w0 t = 2.681 (for e = 0.4) and the pair coasts apart
-// with e_eff = 0.472 (model.md). The expected numbers are computed here from these formulas.
+// with e_eff = 0.472 (docs/model.md). The expected numbers are computed here from these formulas.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,7 +77,7 @@ TEST(Collision, PairWithoutCutoffRestoresNominalRestitutionAndHalfPeriod) {
   const double r = 17e-6, m_eff = mass_of(r) / 2;
   const Outcome o = collide(false, false, r);
   EXPECT_NEAR(o.restitution, 0.400, 0.400 * 0.005);
-  // Two 34 um spheres at k_N = 0.05 N/m: 98.8 us (model.md section 3).
+  // Two 34 um spheres at k_N = 0.05 N/m: 98.8 us (docs/model.md section 3).
   EXPECT_NEAR(contact_time(0.05, m_eff, 0.4), 98.8e-6, 0.1e-6);
   EXPECT_NEAR(o.duration, contact_time(0.05, m_eff, 0.4), 0.005 * contact_time(0.05, m_eff, 0.4));
 }
@@ -85,7 +85,7 @@ TEST(Collision, PairWithoutCutoffRestoresNominalRestitutionAndHalfPeriod) {
 TEST(Collision, PairWithCutoffReboundsAt0472) {
   const double r = 17e-6, m_eff = mass_of(r) / 2;
   const Outcome expect = analytic_cutoff(0.4);
-  EXPECT_NEAR(expect.restitution, 0.472, 0.0005);  // the value model.md quotes
+  EXPECT_NEAR(expect.restitution, 0.472, 0.0005);  // the value docs/model.md quotes
   const Outcome o = collide(false, true, r);
   EXPECT_NEAR(o.restitution, expect.restitution, 0.005 * expect.restitution);
   const double t_expect = expect.duration / std::sqrt(0.05 / m_eff);
@@ -102,7 +102,7 @@ TEST(Collision, WallWithAndWithoutCutoff) {
 }
 
 TEST(Collision, RestitutionErrorIsFirstOrderInTimeStep) {
-  // Dampers see half-step velocities (model.md Q11): the error must shrink about linearly.
+  // Dampers see half-step velocities (docs/model.md Q11): the error must shrink about linearly.
   auto error_at = [](double fraction) {
     const double r = 17e-6;
     Scene s = empty_scene();

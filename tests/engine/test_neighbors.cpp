@@ -69,7 +69,7 @@ TEST(NeighborLists, AdhesionReachWidensTheList) {
   Scene s;
   s.domain = periodic_box(300e-6, true, true, false);
   s.gravity = Vec3::Zero();
-  s.interactions[0].adhesion.surface_energy = 0.25e-4;  // g* = 145.7 nm (model.md table)
+  s.interactions[0].adhesion.surface_energy = 0.25e-4;  // g* = 145.7 nm (docs/model.md table)
   s.particles = random_gas(s.domain, 200, 10e-6, 22e-6, 0.0, 0.0, 5);
   SimulationOptions o;
   o.skin = 1e-6;

@@ -1,4 +1,4 @@
-// Size sampling (model.md section 9, fit A): ln d ~ N(ln 34 um, 0.3076^2) truncated to
+// Size sampling (docs/model.md section 9, fit A): ln d ~ N(ln 34 um, 0.3076^2) truncated to
 // [20, 44] um by rejection. Expected moments are computed here from the normal CDF.
 #include <gtest/gtest.h>
 
@@ -28,7 +28,7 @@ TEST(Powder, TruncatedLogNormalQuantilesAndBounds) {
   EXPECT_NEAR(d[d.size() / 2], 0.5 * (lo + hi), 0.3e-6);
   double mean = 0;
   for (double x : d) mean += x / d.size();
-  EXPECT_NEAR(mean, 32.08e-6, 0.2e-6);  // model.md: number mean after truncation, fit A
+  EXPECT_NEAR(mean, 32.08e-6, 0.2e-6);  // docs/model.md: number mean after truncation, fit A
 }
 
 TEST(Powder, SeedDeterminesTheSample) {
@@ -41,7 +41,7 @@ TEST(Powder, ClampPilesUpAtTheBounds) {
   psd.clamp = true;
   const auto r = sample_radii(psd, 20000, 1);
   const auto at_max = std::count(r.begin(), r.end(), 22e-6);
-  EXPECT_NEAR(double(at_max) / r.size(), 0.201, 0.015);  // model.md: 20.1 % above 44 um for fit A
+  EXPECT_NEAR(double(at_max) / r.size(), 0.201, 0.015);  // docs/model.md: 20.1 % above 44 um for fit A
 }
 
 TEST(Powder, GridPlacementKeepsSpheresApartAndInside) {

@@ -98,7 +98,7 @@ TEST(Rolling, ViscousLawDecaysAtPredictedRate) {
   const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
   RollingModel rolling;
   rolling.law = RollingLaw::viscous;
-  rolling.viscous_coefficient = 2.4e-4;  // [s]; of the order 4C's formula gives (model.md 14.1)
+  rolling.viscous_coefficient = 2.4e-4;  // [s]; of the order 4C's formula gives (docs/model.md 14.1)
   Roller r = make_roller(rolling, 0.01, true);
   const double rate = rolling.viscous_coefficient * m * kG * kR / (inertia + m * r.a * r.a);
   const auto n = static_cast<int>(2e-4 / r.sim.time_step());

@@ -1,6 +1,6 @@
 #pragma once
 // Parameters of one interaction class (particle-particle, particle-substrate, particle-blade, ...),
-// composed of four switchable sub-models as in model.md sections 3-6. All values in SI units.
+// composed of four switchable sub-models as in docs/model.md sections 3-6. All values in SI units.
 // A sub-model whose coefficient is zero is switched off and its code is compiled out of the
 // force kernel that the scene runs (see src/contact/law_dispatch.hpp).
 
@@ -14,7 +14,7 @@ struct NormalModel {
   bool tension_cutoff = true;  // drop tensile dashpot force at the end of a collision (4C default)
 };
 
-// [4] Which rule advances the tangential spring after a slip step (model.md Q10).
+// [4] Which rule advances the tangential spring after a slip step (docs/model.md Q10).
 enum class SlipHistory {
   skip_after_slip,  // 4C: the step after a slip adds no dt*v_t increment (default)
   always_increment  // Cundall-Strack: the increment is added every step
@@ -23,7 +23,7 @@ enum class SlipHistory {
 // [4] Linear spring with history, Coulomb limit on the contact normal force.
 struct TangentialModel {
   double friction = 0.4;  // mu [-]; 0 switches tangential contact off
-  // k_T / k_N = 2(1-nu)/(2-nu); 0.7937 for nu = 0.342 (Ti-6Al-4V, model.md 14.2).
+  // k_T / k_N = 2(1-nu)/(2-nu); 0.7937 for nu = 0.342 (Ti-6Al-4V, docs/model.md 14.2).
   double stiffness_ratio = 0.7937;
   SlipHistory slip_history = SlipHistory::skip_after_slip;
 };

@@ -1,5 +1,5 @@
 #pragma once
-// Powder-layer quality metrics of Meier et al. (seed paper section 3.1, model.md section 12),
+// Powder-layer quality metrics of Meier et al. (seed paper section 3.1, docs/model.md section 12),
 // for any set of spheres: the surface profile z_int(x, y), the packing fraction fields
 // Phi_t(x, y) and Phi_t0(x, y), their means and standard deviations, sub-layer packing and blank
 // spots. The bed floor is z = floor_z; all lengths in metres.

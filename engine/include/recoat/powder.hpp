@@ -1,5 +1,5 @@
 #pragma once
-// Particle-size sampling and initial placement (model.md section 9).
+// Particle-size sampling and initial placement (docs/model.md section 9).
 #include <cstdint>
 #include <vector>
 
@@ -8,7 +8,7 @@
 namespace recoat {
 
 // Log-normal particle diameters: ln d ~ N(ln median, sigma^2), truncated to [d_min, d_max] by
-// rejection (clamp = true instead clamps, as 4C does). Defaults are model.md's fit A.
+// rejection (clamp = true instead clamps, as 4C does). Defaults are docs/model.md's fit A.
 struct SizeDistribution {
   double median_diameter = 34e-6;  // [m]
   double sigma = 0.3076;           // [-] standard deviation of ln d

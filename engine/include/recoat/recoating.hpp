@@ -1,5 +1,5 @@
 #pragma once
-// The recoating process of the seed paper (section 3; model.md section 12) built from engine
+// The recoating process of the seed paper (section 3; docs/model.md section 12) built from engine
 // pieces: particles of sampled sizes on a grid above the reservoir piston settle under gravity;
 // the piston rises by a dose; a rigid rectangular blade crosses the bed at constant speed; the
 // layer settles; the layer metrics are measured in the central window.
@@ -26,18 +26,18 @@
 
 namespace recoat {
 
-// The paper's reference interaction (seed paper section 2; model.md section 9): k_N = 0.05 N/m,
+// The paper's reference interaction (seed paper section 2; docs/model.md section 9): k_N = 0.05 N/m,
 // e = 0.4, mu = 0.4, gamma_0 = 1e-4 J/m^2, A = 40e-20 J, c_FPO = 0.01, tension cut-off on. The
-// papers' rolling law and coefficient are unknown (model.md Q1): no rolling resistance.
+// papers' rolling law and coefficient are unknown (docs/model.md Q1): no rolling resistance.
 ContactLaw paper_reference_law();
 
 struct RecoatingSpec {
   // Powder
-  SizeDistribution size_distribution;  // model.md section 9, fit A
+  SizeDistribution size_distribution;  // docs/model.md section 9, fit A
   std::uint64_t seed = 1;              // size-distribution and placement seed
   Material material;                   // Ti-6Al-4V, 4430 kg/m^3
   std::size_t particles = 21000;       // particles placed in the reservoir
-  // Interaction classes (model.md sections 3-6, 8); unset wall classes copy particle_particle.
+  // Interaction classes (docs/model.md sections 3-6, 8); unset wall classes copy particle_particle.
   ContactLaw particle_particle = paper_reference_law();
   std::optional<ContactLaw> particle_substrate;  // bed floor and walls, reservoir walls and piston
   std::optional<ContactLaw> particle_blade;
@@ -134,7 +134,7 @@ class SettledBedStore {
 std::string settling_key(const RecoatingSpec& spec);
 
 // The paper's stiffness for surface energy gamma: 0.05 N/m * max(1, gamma / 1e-4 J/m^2), which
-// keeps the adhesive penetration 4 pi gamma / k_N at 2.5 % (model.md section 3).
+// keeps the adhesive penetration 4 pi gamma / k_N at 2.5 % (docs/model.md section 3).
 double paper_stiffness(double surface_energy);
 
 // Lists the spec's invalid fields (empty when valid).

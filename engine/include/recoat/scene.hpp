@@ -98,7 +98,7 @@ struct SleepOptions {
 };
 
 struct SimulationOptions {
-  // Time step [s]. 0 selects 0.2*sqrt(m_min/k_N,max) (model.md section 2), shortened by
+  // Time step [s]. 0 selects 0.2*sqrt(m_min/k_N,max) (docs/model.md section 2), shortened by
   // zeta(0.4)/zeta_max for laws more strongly damped than e = 0.4 (zeta the damping ratio). A
   // larger value is refused unless allow_unsafe_time_step is set.
   double time_step = 0.0;

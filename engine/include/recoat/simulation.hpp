@@ -79,7 +79,7 @@ class Simulation {
 
   double time() const;
   double time_step() const;
-  // 0.2 * sqrt(m_min / k_N,max): the bound of model.md section 2 for this scene.
+  // 0.2 * sqrt(m_min / k_N,max): the bound of docs/model.md section 2 for this scene.
   double critical_time_step() const;
   std::uint64_t steps_done() const;
   std::size_t particle_count() const;

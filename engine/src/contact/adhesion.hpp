@@ -33,7 +33,7 @@ struct AdhesionLaw {
     if (gap < gstar) return a6 * r_eff / (gap * gap);
     return 0.0;
   }
-  // U(g) = -integral_g^{g*} F_A dg' (model.md Q17); <= 0.
+  // U(g) = -integral_g^{g*} F_A dg' (docs/model.md Q17); <= 0.
   double energy(double gap, double r_eff) const {
     if (gap >= gstar) return 0.0;
     if (gap > g0) return -a6 * r_eff * (1.0 / gap - 1.0 / gstar);

@@ -1,6 +1,6 @@
 #pragma once
 // [4] Tangential contact: linear spring with history, Coulomb limit mu * F_N,rep
-// (contact normal force after the cut-off; adhesion does not enter, model.md Q9).
+// (contact normal force after the cut-off; adhesion does not enter, docs/model.md Q9).
 #include "contact/coulomb_spring.hpp"
 #include "recoat/contact_law.hpp"
 
@@ -18,7 +18,7 @@ struct TangentialLaw {
         always_increment(m.slip_history == SlipHistory::always_increment) {}
 
   bool active() const { return mu > 0.0; }
-  // vt: tangential relative velocity at the contact point; d_T = d_N (model.md section 4).
+  // vt: tangential relative velocity at the contact point; d_T = d_N (docs/model.md section 4).
   [[gnu::always_inline]] Vec3 force(SpringState s, const Vec3& n, const Vec3& vt, double fn_rep, double d, double dt) const {
     return coulomb_spring(s, n, vt, k, inv_k, d, mu * fn_rep, dt, always_increment);
   }

@@ -34,7 +34,7 @@ struct ContactHistory {
     xi_r.resize(rolling ? n : 0);
     stick_r.resize(rolling ? n : 0);
   }
-  // The first step a pair is out of contact, its history is deleted (model.md section 4.6).
+  // The first step a pair is out of contact, its history is deleted (docs/model.md section 4).
   void clear(std::size_t k) {
     touching[k] = 0;
     if (tangential) { xi_t[k].setZero(); stick_t[k] = 1; }

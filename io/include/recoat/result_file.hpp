@@ -1,6 +1,7 @@
 #pragma once
 // result.h5: fields, final particles, stage snapshots, the spec and units, chunked and
-// compressed; with XDMF sidecars that Debian's ParaView 5.11 opens (shared/reference/paraview.md):
+// compressed; with XDMF sidecars in the layouts Debian's ParaView 5.11 opens in all three of its XDMF
+// readers (checked in pvbatch by tests/runner/test_results.py):
 //   result-particles.xmf  temporal collection of Polyvertex grids, one per snapshot
 //   result-walls.xmf      the walls (piston, bed walls and floor, blade) at the same times, one
 //                         hexahedron cell per wall with a wall_id cell array
