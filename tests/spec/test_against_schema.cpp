@@ -5,12 +5,15 @@
 //   field on that list is checked to leave the settled bed bit for bit the same.
 // - Error paths: every error the parser, the engine's cross-field checks and the plan report
 //   names a field the schema has.
+// - Defaults: a spec that sets a field to its schema default is the spec that leaves it out
+//   (the defaults live in the engine's structs; the schema must say the same).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -105,10 +108,41 @@ std::vector<json> candidates(const Leaf& leaf, const json& spec, const std::vect
   return {v * 1.1, v * 0.9, v * 2, v / 2, 0.1 * v + 1e-6};
 }
 
+// Every field of a RecoatingSpec as text (complete: each schema field changes it, tested below).
+std::string fingerprint(const RecoatingSpec& s) {
+  std::ostringstream o;
+  o.precision(17);
+  auto law = [&](const ContactLaw& c) {
+    o << c.normal.stiffness << ' ' << c.normal.restitution << ' ' << c.normal.tension_cutoff << ' '
+      << c.tangential.friction << ' ' << c.tangential.stiffness_ratio << ' ' << int(c.tangential.slip_history) << ' '
+      << int(c.rolling.law) << ' ' << c.rolling.viscous_coefficient << ' ' << c.rolling.friction << ' '
+      << c.rolling.stiffness_ratio << ' ' << c.adhesion.surface_energy << ' ' << c.adhesion.hamaker << ' '
+      << c.adhesion.cutoff_force_fraction << " | ";
+  };
+  const SizeDistribution& d = s.size_distribution;
+  o << d.median_diameter << ' ' << d.sigma << ' ' << d.min_diameter << ' ' << d.max_diameter << ' ' << d.clamp << ' '
+    << s.seed << ' ' << s.material.density << ' ' << s.particles << " | ";
+  law(s.particle_particle);
+  law(s.particle_substrate.value_or(s.particle_particle));
+  law(s.particle_blade.value_or(s.particle_particle));
+  for (double v : {s.bed_length, s.bed_width, s.nominal_thickness, s.blade_gap, s.reservoir_length, s.wall_thickness,
+                   s.blade_thickness, s.blade_height, s.overflow_length, s.dose, s.piston_speed, s.blade_speed,
+                   s.blade_travel_past_bed, s.settle_speed, s.max_settle_time, s.window_x0, s.window_x1,
+                   s.metrics.ray_spacing, s.metrics.profile_cell, s.metrics.bin_size, s.metrics.sublayer_thickness,
+                   s.metrics.empty_bin_threshold, s.snapshot_interval})
+    o << v << ' ';
+  const SimulationOptions& n = s.options;
+  o << s.stage_snapshots << " | " << n.time_step << ' ' << n.allow_unsafe_time_step << ' ' << n.skin << ' ' << n.threads
+    << ' ' << n.max_relative_overlap << ' ' << n.time_step_factor << ' ' << n.sleep.enabled << ' ' << n.sleep.speed << ' '
+    << n.sleep.acceleration << ' ' << n.sleep.window << ' ' << n.sleep.check_interval << ' ' << n.sleep.wake_distance;
+  return o.str();
+}
+
 struct Trial {
   std::string path;
   bool parsed = false;         // some candidate made a valid spec
   bool key_changed = false;    // some valid candidate changed the key
+  bool spec_changed = false;   // ... changed the spec's fingerprint
   RecoatingSpec first_valid;   // the first valid changed spec
 };
 
@@ -118,6 +152,7 @@ std::vector<Trial> change_every_field() {
   collect(schema, schema, "", leaves);
   const json base = small_spec();
   const std::string base_key = settling_key(parse_recoating_spec(base));
+  const std::string base_print = fingerprint(parse_recoating_spec(base));
   std::vector<Trial> trials;
   for (const Leaf& leaf : leaves) {
     Trial t;
@@ -130,6 +165,7 @@ std::vector<Trial> change_every_field() {
         if (!t.parsed) t.first_valid = s;
         t.parsed = true;
         t.key_changed = t.key_changed || settling_key(s) != base_key;
+        t.spec_changed = t.spec_changed || fingerprint(s) != base_print;
       } catch (const InvalidScene&) {
       }
     }
@@ -185,6 +221,28 @@ TEST(SettledBedKey, EveryFieldTheKeyLeavesOutLeavesTheSettledBedAsItIs) {
     EXPECT_EQ(bed.particles.angular_velocity, base.particles.angular_velocity) << t.path;
   }
   EXPECT_GT(checked, 20);
+}
+
+TEST(SpecDefaults, TheSchemaDefaultOfEveryFieldIsTheEnginesDefault) {
+  // The fingerprint sees every field (else a default test below could pass unseen).
+  for (const Trial& t : change_every_field())
+    if (t.path != "kind" && t.path != "version" && t.path != "name" && t.path != "description") {
+      EXPECT_TRUE(t.spec_changed) << t.path << " changes nothing fingerprint() shows: add the field there";
+    }
+  const json schema = load_schema();
+  std::vector<Leaf> leaves;
+  collect(schema, schema, "", leaves);
+  const std::string defaults = fingerprint(parse_recoating_spec(json::object()));
+  int compared = 0;
+  for (const Leaf& leaf : leaves) {
+    if (!leaf.node.contains("default") || leaf.node["default"].is_null()) continue;
+    json spec = json::object();
+    spec[pointer(leaf.path)] = leaf.node["default"];
+    EXPECT_EQ(fingerprint(parse_recoating_spec(spec)), defaults)
+        << leaf.path << ": the schema's default " << leaf.node["default"].dump() << " is not the engine's";
+    ++compared;
+  }
+  EXPECT_GT(compared, 50);
 }
 
 std::set<std::string> schema_paths() {
