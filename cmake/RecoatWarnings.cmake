@@ -12,8 +12,11 @@ if(RECOAT_NATIVE)
   target_compile_options(recoat_flags INTERFACE -march=native)
 endif()
 if(RECOAT_SANITIZE)
-  target_compile_options(recoat_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(recoat_flags INTERFACE -fsanitize=address,undefined)
+  # Undefined behaviour stops the program like an address error does: a report that only prints
+  # let the CSV fuzzer pass an out-of-range float-to-int conversion.
+  target_compile_options(recoat_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                                                -fno-omit-frame-pointer)
+  target_link_options(recoat_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined)
 endif()
 if(RECOAT_FUZZ)  # coverage hooks in every library, so the fuzzer sees what an input reached
   target_compile_options(recoat_flags INTERFACE -fsanitize=fuzzer-no-link)

@@ -8,18 +8,15 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_assert.hpp"
 #include "recoat/spec_json.hpp"
 
 namespace {
 
-void require(bool ok) {
-  if (!ok) std::abort();
-}
-
 // A refusal names at least one field, each by a non-empty path, and says what is allowed.
 void check_refusal(const recoat::InvalidScene& e) {
-  require(!e.errors().empty());
-  for (const auto& f : e.errors()) require(!f.field.empty() && !f.allowed.empty());
+  FUZZ_ASSERT(!e.errors().empty());
+  for (const auto& f : e.errors()) FUZZ_ASSERT(!f.field.empty() && !f.allowed.empty());
 }
 
 }  // namespace
@@ -34,19 +31,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   // What the strict reader accepts, its own output reads back as the same document.
-  require(recoat::parse_json_document(doc.dump()) == doc);
+  FUZZ_ASSERT(recoat::parse_json_document(doc.dump()) == doc);
   try {
     const std::string kind = recoat::spec_kind(doc);
-    require(kind == "recoating" || kind == "packing" || kind == "custom");
+    FUZZ_ASSERT(kind == "recoating" || kind == "packing" || kind == "custom");
     if (kind == "custom") {
       const recoat::CustomSpec s = recoat::parse_custom_spec(doc);
-      require(s.duration > 0 && std::isfinite(s.duration));
+      FUZZ_ASSERT(s.duration > 0 && std::isfinite(s.duration));
     } else if (kind == "packing") {
       const recoat::PackingSpec s = recoat::parse_packing_spec(doc);
-      require(s.particles >= 1 && s.box_length > 0 && s.box_width > 0);
+      FUZZ_ASSERT(s.particles >= 1 && s.box_length > 0 && s.box_width > 0);
     } else {
       const recoat::RecoatingSpec s = recoat::parse_recoating_spec(doc);
-      require(s.particles >= 1 && s.bed_length > 0 && s.blade_speed > 0 && std::isfinite(s.blade_speed));
+      FUZZ_ASSERT(s.particles >= 1 && s.bed_length > 0 && s.blade_speed > 0 && std::isfinite(s.blade_speed));
     }
   } catch (const recoat::InvalidScene& e) {
     check_refusal(e);

@@ -21,6 +21,12 @@ int cells(double length, double cell, const char* field) {
   return static_cast<int>(rounded);
 }
 
+// A cell index from a position in cells, clamped to [-1, n] before the conversion: a sphere far
+// larger than the window gives positions beyond the int range (found by the CSV fuzzer).
+int cell_index(double cells_from_origin, int n) {
+  return static_cast<int>(std::clamp(cells_from_origin, -1.0, static_cast<double>(n)));
+}
+
 Field2D make_field(const LayerWindow& w, int nx, int ny, double fill) {
   Field2D f;
   f.x0 = w.x0;
@@ -83,10 +89,10 @@ LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<d
   std::vector<double> ray(static_cast<std::size_t>(rx) * ry, o.floor_z);
   const double ds = lx / rx;
   for (std::size_t s = 0; s < c.size(); ++s) {
-    const int i0 = std::max(0, static_cast<int>(std::ceil((c[s].x() - r[s] - w.x0) / ds - 0.5)));
-    const int i1 = std::min(rx - 1, static_cast<int>(std::floor((c[s].x() + r[s] - w.x0) / ds - 0.5)));
-    const int j0 = std::max(0, static_cast<int>(std::ceil((c[s].y() - r[s] - w.y0) / ds - 0.5)));
-    const int j1 = std::min(ry - 1, static_cast<int>(std::floor((c[s].y() + r[s] - w.y0) / ds - 0.5)));
+    const int i0 = std::max(0, cell_index(std::ceil((c[s].x() - r[s] - w.x0) / ds - 0.5), rx));
+    const int i1 = std::min(rx - 1, cell_index(std::floor((c[s].x() + r[s] - w.x0) / ds - 0.5), rx));
+    const int j0 = std::max(0, cell_index(std::ceil((c[s].y() - r[s] - w.y0) / ds - 0.5), ry));
+    const int j1 = std::min(ry - 1, cell_index(std::floor((c[s].y() + r[s] - w.y0) / ds - 0.5), ry));
     for (int j = j0; j <= j1; ++j) {
       const double dy = w.y0 + (j + 0.5) * ds - c[s].y();
       for (int i = i0; i <= i1; ++i) {
@@ -114,10 +120,10 @@ LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<d
   out.packing_fraction = make_field(w, bx, by, 0.0);
   out.packing_fraction_nominal = make_field(w, bx, by, 0.0);
   for (std::size_t s = 0; s < c.size(); ++s) {
-    const int i0 = std::max(0, static_cast<int>(std::floor((c[s].x() - r[s] - w.x0) / bin)));
-    const int i1 = std::min(bx - 1, static_cast<int>(std::floor((c[s].x() + r[s] - w.x0) / bin)));
-    const int j0 = std::max(0, static_cast<int>(std::floor((c[s].y() - r[s] - w.y0) / bin_y)));
-    const int j1 = std::min(by - 1, static_cast<int>(std::floor((c[s].y() + r[s] - w.y0) / bin_y)));
+    const int i0 = std::max(0, cell_index(std::floor((c[s].x() - r[s] - w.x0) / bin), bx));
+    const int i1 = std::min(bx - 1, cell_index(std::floor((c[s].x() + r[s] - w.x0) / bin), bx));
+    const int j0 = std::max(0, cell_index(std::floor((c[s].y() - r[s] - w.y0) / bin_y), by));
+    const int j1 = std::min(by - 1, cell_index(std::floor((c[s].y() + r[s] - w.y0) / bin_y), by));
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const Vec3 lo(w.x0 + i * bin, w.y0 + j * bin_y, o.floor_z);
