@@ -1,7 +1,10 @@
 // recoat: the local runner. A thin layer over the engine and the spec library.
 //   recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR]
+//              [--progress-file FILE] [--outcome FILE]
 //                                                 any spec kind; DIR/metrics.json, result.h5, particles.csv;
-//                                                 recoating runs load/save the first settle in CACHE_DIR
+//                                                 recoating runs load/save the first settle in CACHE_DIR;
+//                                                 FILE: progress as JSON (rewritten every second), and
+//                                                 how the run ended (what a Slurm job reports back)
 //   recoat validate SPEC.json                     check a spec, list every bad field
 //   recoat plot DIR                               PNGs of the layer and the fields from DIR/result.h5
 //   recoat render DIR                             3D top and side views of the final layer (ParaView)
@@ -28,6 +31,7 @@
 #include "recoat/atomic_file.hpp"
 #include "recoat/particles_csv.hpp"
 #include "recoat/result_file.hpp"
+#include "recoat/run_errors.hpp"
 #include "recoat/run_spec.hpp"
 #include "recoat/spec_json.hpp"
 
@@ -42,7 +46,7 @@ void on_signal(int) { g_interrupted = true; }
 int usage() {
   std::fputs(
       "usage:\n"
-      "  recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR]\n"
+      "  recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR] [--progress-file FILE] [--outcome FILE]\n"
       "  recoat validate SPEC.json\n"
       "  recoat plot DIR\n"
       "  recoat render DIR\n"
@@ -100,32 +104,62 @@ class ProgressView {
   int last_decile_ = -1;
 };
 
+// --outcome: how the run ended, for a program that started it on another machine (the server's
+// Slurm executor): {"status": "succeeded", kind, metrics_file, summary, wall_time, warnings},
+// {"status": "failed", "error": ...} in the server's own words, or {"status": "cancelled"}.
+void write_outcome(const std::string& path, const nlohmann::json& outcome) {
+  if (!path.empty()) write_file_atomically(path, outcome.dump(2) + "\n");
+}
+
 int cmd_run(int argc, char** argv) {
-  std::string spec_path, out, settled_beds;
+  std::string spec_path, out, settled_beds, progress_file, outcome_file;
   int threads = -1;
   for (int a = 0; a < argc; ++a) {
     const std::string k = argv[a];
     if ((k == "-o" || k == "--out") && a + 1 < argc) out = argv[++a];
     else if (k == "--threads" && a + 1 < argc) threads = std::stoi(argv[++a]);
     else if (k == "--settled-beds" && a + 1 < argc) settled_beds = argv[++a];
+    else if (k == "--progress-file" && a + 1 < argc) progress_file = argv[++a];
+    else if (k == "--outcome" && a + 1 < argc) outcome_file = argv[++a];
     else if (spec_path.empty() && k[0] != '-') spec_path = k;
     else return usage();
   }
   if (spec_path.empty() || out.empty()) return usage();
-  const std::string spec_text = read_file(spec_path);
-  const nlohmann::json doc = parse_spec_document(spec_text);
-  plan_spec(doc);  // every bad field before the output folder is made
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  ProgressView view;
-  const RunOutcome o =
-      run_spec(doc, spec_text, out, threads, [&](const RunProgress& p) { return view.update(p); }, settled_beds);
-  std::fputs(o.summary.c_str(), stdout);
-  for (const auto& w : o.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::printf("wrote %s/ (%s, %s)\n", out.c_str(), o.metrics_file.c_str(),
-              o.kind == "recoating" ? "result.h5 + result-*.xmf for ParaView, particles.csv"
-                                    : "trajectory.h5 + trajectory-particles.xmf for ParaView, particles.csv");
-  return 0;
+  try {
+    const std::string spec_text = read_file(spec_path);
+    const nlohmann::json doc = parse_spec_document(spec_text);
+    plan_spec(doc);  // every bad field before the output folder is made
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);  // also Slurm's scancel and time limit
+    ProgressView view;
+    auto last_write = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+    const RunOutcome o = run_spec(
+        doc, spec_text, out, threads,
+        [&](const RunProgress& p) {
+          const auto now = std::chrono::steady_clock::now();
+          if (!progress_file.empty() && now - last_write >= std::chrono::seconds(1)) {
+            write_file_atomically(progress_file, nlohmann::json{{"overall", p.overall}, {"stage", p.stage},
+                                                                {"fraction", p.fraction}}.dump() + "\n");
+            last_write = now;
+          }
+          return view.update(p);
+        },
+        settled_beds);
+    write_outcome(outcome_file, {{"status", "succeeded"}, {"kind", o.kind}, {"metrics_file", o.metrics_file},
+                                 {"summary", o.summary}, {"wall_time", o.wall_time}, {"warnings", o.warnings}});
+    std::fputs(o.summary.c_str(), stdout);
+    for (const auto& w : o.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    std::printf("wrote %s/ (%s, %s)\n", out.c_str(), o.metrics_file.c_str(),
+                o.kind == "recoating" ? "result.h5 + result-*.xmf for ParaView, particles.csv"
+                                      : "trajectory.h5 + trajectory-particles.xmf for ParaView, particles.csv");
+    return 0;
+  } catch (const Cancelled&) {
+    write_outcome(outcome_file, {{"status", "cancelled"}});
+    throw;
+  } catch (...) {
+    write_outcome(outcome_file, {{"status", "failed"}, {"error", describe_run_failure(std::current_exception())}});
+    throw;
+  }
 }
 
 // Pictures through Debian's python3-matplotlib and python3-h5py (runner/plot_layer.py).

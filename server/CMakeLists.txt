@@ -13,7 +13,8 @@ add_custom_command(OUTPUT ${embedded}
   COMMENT "Embedding schemas and the OpenAPI document" VERBATIM)
 
 # The queue, workers and store, free of HTTP.
-add_library(recoat_service STATIC src/job_store.cpp src/job_service.cpp src/log.cpp)
+add_library(recoat_service STATIC src/job_store.cpp src/job_service.cpp src/log.cpp src/run_errors.cpp
+  src/local_executor.cpp src/slurm_executor.cpp src/command.cpp)
 target_include_directories(recoat_service PUBLIC src)
 target_link_libraries(recoat_service PUBLIC recoat::pipeline recoat::common SQLite::SQLite3 Threads::Threads PRIVATE recoat_flags)
 

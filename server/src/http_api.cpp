@@ -38,6 +38,7 @@ json job_json(const JobRecord& j) {
               {"attempts", j.attempts},
               {"particles", j.particles},
               {"links", {{"self", self}, {"metrics", self + "/metrics"}, {"files", self + "/files"}}}};
+  if (j.executor_ref.rfind("slurm:", 0) == 0) out["slurm_job_id"] = j.executor_ref.substr(6);
   if (j.state == JobState::succeeded) {
     out["wall_time"] = j.wall_time;
     out["summary"] = j.summary;
@@ -254,6 +255,7 @@ void HttpApi::routes() {
                {"version", RECOAT_VERSION},
                {"queued", c.queued},
                {"running", c.running},
+               {"executor", service_.executor_name()},
                {"workers", k.workers},
                {"job_threads", k.job_threads},
                {"limits",

@@ -33,6 +33,7 @@ struct JobRecord {
   std::string metrics;    // JSON metrics document once succeeded
   std::string summary;    // human-readable result lines
   double wall_time = 0.0;  // [s] of the successful run
+  std::string executor_ref;  // where the current run lives outside this process ("slurm:1234"); empty: local
 };
 
 }  // namespace recoat::server

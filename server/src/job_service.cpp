@@ -8,8 +8,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "local_executor.hpp"
 #include "log.hpp"
 #include "recoat/run_spec.hpp"
+#include "run_errors.hpp"
 #include "recoat/sha256.hpp"
 
 namespace recoat::server {
@@ -18,15 +20,7 @@ using nlohmann::json;
 
 namespace {
 
-// The first few errors in one line (the problem document lists more of them).
-std::string describe(const std::vector<FieldError>& errors) {
-  constexpr std::size_t kMaxDescribed = 5;
-  std::string s;
-  for (std::size_t i = 0; i < errors.size() && i < kMaxDescribed; ++i)
-    s += (s.empty() ? "" : "; ") + errors[i].field + " = " + errors[i].value + " (allowed: " + errors[i].allowed + ")";
-  if (errors.size() > kMaxDescribed) s += "; and " + std::to_string(errors.size() - kMaxDescribed) + " more";
-  return s;
-}
+std::string describe(const std::vector<FieldError>& errors) { return describe_field_errors(errors); }
 
 // The folder's files (no hidden temporaries) with their sizes and SHA-256, by name.
 json manifest_of(const fs::path& dir) {
@@ -40,18 +34,20 @@ json manifest_of(const fs::path& dir) {
   return list;
 }
 
-std::string number(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
+std::string number(double x) { return short_number(x); }
 
 }  // namespace
 
-JobService::JobService(ServiceConfig config) : config_(std::move(config)), store_((fs::create_directories(config_.data_dir / "jobs"), config_.data_dir / "jobs.db")) {
+JobService::JobService(ServiceConfig config, std::unique_ptr<Executor> executor)
+    : config_(std::move(config)),
+      store_((fs::create_directories(config_.data_dir / "jobs"), config_.data_dir / "jobs.db")),
+      executor_(std::move(executor)) {
   if (config_.workers < 1) config_.workers = 1;
   if (config_.job_threads <= 0)
     config_.job_threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / config_.workers);
+  if (!executor_)
+    executor_ = std::make_unique<LocalExecutor>(LocalExecutorConfig{
+        config_.job_threads, config_.data_dir / "settled-beds", config_.settled_beds_max_bytes, config_.max_run_seconds});
   recover();
   for (int i = 0; i < config_.workers; ++i) workers_.emplace_back([this] { worker_loop(); });
 }
@@ -59,9 +55,25 @@ JobService::JobService(ServiceConfig config) : config_(std::move(config)), store
 JobService::~JobService() { stop(); }
 
 void JobService::recover() {
+  // Runs that go on in the executor (Slurm) are followed again, not restarted; the rest of the
+  // jobs found running were cut short with the last server.
+  std::vector<JobRecord> reattached;
+  std::set<std::string> keep;
+  for (auto state : {JobState::running, JobState::queued})
+    for (auto& job : store_.list(state, 0, 1 << 30)) {
+      if (job.executor_ref.empty()) continue;
+      if (executor_->can_reattach()) {
+        reattached.push_back(job);
+        keep.insert(job.id + ".partial");
+      } else {
+        job.executor_ref.clear();  // the last server ran it elsewhere; this one cannot follow it
+        store_.save(job);
+      }
+    }
   for (const auto& e : fs::directory_iterator(config_.data_dir / "jobs"))
-    if (e.path().extension() == ".partial") fs::remove_all(e.path());
+    if (e.path().extension() == ".partial" && !keep.count(e.path().filename().string())) fs::remove_all(e.path());
   for (auto& job : store_.list(JobState::running, 0, 1 << 30)) {
+    if (keep.count(job.id + ".partial")) continue;
     if (job.attempts >= config_.max_attempts) {
       job.finished = utc_now_iso8601();
       transition(job, JobState::failed,
@@ -73,8 +85,15 @@ void JobService::recover() {
       transition(job, JobState::queued, "the server stopped during the run; re-queued");
     }
   }
-  for (const auto& job : store_.list(JobState::queued, 0, 1 << 30)) queue_.push_back(job.id);
-  log_event("recovered", {{"queued", queue_.size()}});
+  std::sort(reattached.begin(), reattached.end(), [](const auto& a, const auto& b) { return a.seq < b.seq; });
+  for (const auto& job : reattached) {
+    queue_.push_back(job.id);
+    reattach_.insert(job.id);
+  }
+  for (const auto& job : store_.list(JobState::queued, 0, 1 << 30))
+    if (!reattach_.count(job.id)) queue_.push_back(job.id);
+  log_event("recovered", {{"queued", queue_.size() - reattach_.size()}, {"reattached", reattach_.size()},
+                          {"executor", executor_->name()}});
 }
 
 void JobService::transition(JobRecord& job, JobState to, const std::string& why) {
@@ -175,7 +194,7 @@ JobService::Submitted JobService::submit(const std::string& body, const std::str
 
 std::optional<JobRecord> JobService::get(const std::string& id) {
   auto job = store_.get(id);
-  if (job && job->state == JobState::running) {
+  if (job && (job->state == JobState::running || job->state == JobState::queued)) {
     std::shared_ptr<Running> r;
     {
       std::lock_guard lock(mutex_);
@@ -237,6 +256,7 @@ JobService::Removal JobService::cancel_or_delete(const std::string& id) {
   }
   std::error_code ec;
   fs::remove_all(job_folder(id), ec);
+  fs::remove(config_.data_dir / "jobs" / (id + ".slurm.log"), ec);  // a failed Slurm run's log
   store_.remove(id);
   log_event("job", {{"job", id}, {"deleted", true}});
   return Removal::deleted;
@@ -267,17 +287,20 @@ void JobService::stop() {
 void JobService::worker_loop() {
   for (;;) {
     std::string id;
+    bool reattach = false;
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
       if (stopping_) return;
       id = queue_.front();
       queue_.pop_front();
+      reattach = reattach_.erase(id) > 0;
       running_[id] = std::make_shared<Running>();
     }
     try {
       auto job = store_.get(id);
-      if (job && job->state == JobState::queued) run_job(*job);
+      if (job && (job->state == JobState::queued || (reattach && job->state == JobState::running)))
+        run_job(*job, reattach);
     } catch (const std::exception& e) {
       // The store could not be written (a full disk, say): the job keeps its last saved state
       // (a `running` one is re-queued at the next start) and this worker goes on.
@@ -288,85 +311,100 @@ void JobService::worker_loop() {
   }
 }
 
-void JobService::run_job(JobRecord job) {
+void JobService::requeue(JobRecord& job, const std::string& why) {
+  job.progress = 0;
+  job.stage.clear();
+  job.executor_ref.clear();
+  if (job.attempts >= config_.max_attempts) {
+    job.finished = utc_now_iso8601();
+    transition(job, JobState::failed,
+               why + " during each of this job's " + std::to_string(job.attempts) + " runs; not retried (max_attempts)");
+    return;
+  }
+  transition(job, JobState::queued, why + "; re-queued");
+  std::lock_guard lock(mutex_);
+  if (stopping_) return;  // the next start queues it from the store
+  queue_.push_back(job.id);
+  wake_.notify_one();
+}
+
+void JobService::run_job(JobRecord job, bool reattach) {
   std::shared_ptr<Running> r;
   {
     std::lock_guard lock(mutex_);
     r = running_.at(job.id);
   }
-  job.attempts += 1;
-  job.started = utc_now_iso8601();
-  job.progress = 0;
-  job.error.clear();
-  transition(job, JobState::running);
   const fs::path partial = config_.data_dir / "jobs" / (job.id + ".partial"), folder = job_folder(job.id);
-  std::error_code ec;
-  fs::remove_all(partial, ec);
-  const auto started = std::chrono::steady_clock::now();
-  const auto deadline = started + std::chrono::duration<double>(config_.max_run_seconds);
-  auto last_save = started;
-  try {
-    errno = 0;  // read after a failure: ENOSPC names a full disk
-    const RunOutcome o =
-        run_spec(json::parse(job.spec), job.spec, partial, config_.job_threads, [&](const RunProgress& p) {
-          {
-            std::lock_guard lock(r->mutex);
-            r->progress = p.overall;
-            r->stage = p.stage;
-          }
-          if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(2)) {
-            store_.save_progress(job.id, p.overall, p.stage);
-            last_save = std::chrono::steady_clock::now();
-          }
-          if (std::chrono::steady_clock::now() > deadline) r->timed_out = true;
-          return !r->cancel && !r->timed_out;
-        }, config_.data_dir / "settled-beds", config_.settled_beds_max_bytes);
-    job.files = manifest_of(partial).dump();
-    fs::remove_all(folder, ec);
-    fs::rename(partial, folder);
-    job.metrics = o.metrics.dump();
-    job.summary = o.summary;
-    job.wall_time = o.wall_time;
-    job.progress = 1.0;
-    job.stage = "done";
-    job.finished = utc_now_iso8601();
-    transition(job, JobState::succeeded);
-    return;
-  } catch (const Cancelled&) {
-    fs::remove_all(partial, ec);
-    if (r->timed_out && !r->interrupted && !r->cancel) {
+  auto last_save = std::chrono::steady_clock::now();
+  RunHooks hooks;
+  hooks.submitted = [&](const std::string& ref) {
+    job.attempts += 1;
+    job.executor_ref = ref;
+    job.progress = 0;
+    job.error.clear();
+    store_.save(job);
+  };
+  hooks.started = [&] {
+    job.started = utc_now_iso8601();
+    transition(job, JobState::running);
+  };
+  hooks.progress = [&](double overall, const std::string& stage) {
+    {
       std::lock_guard lock(r->mutex);
+      r->progress = overall;
+      r->stage = stage;
+    }
+    if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(2)) {
+      store_.save_progress(job.id, overall, stage);
+      last_save = std::chrono::steady_clock::now();
+    }
+  };
+  hooks.keep_going = [&] { return !r->cancel; };
+  hooks.interrupted = [&] { return r->interrupted.load(); };
+  if (!reattach) {
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+  }
+  const RunEnd end = reattach ? executor_->reattach(job, partial, hooks) : executor_->run(job, partial, hooks);
+  switch (end.kind) {
+    case RunEnd::succeeded: {
+      job.files = manifest_of(partial).dump();
+      std::error_code ec;
+      fs::remove_all(folder, ec);
+      fs::rename(partial, folder);
+      job.metrics = end.metrics;
+      job.summary = end.summary;
+      job.wall_time = end.wall_time;
+      job.progress = 1.0;
+      job.stage = "done";
+      if (job.started.empty()) job.started = utc_now_iso8601();  // ran while no server followed it
       job.finished = utc_now_iso8601();
-      transition(job, JobState::failed,
-                 "stopped after " + number(config_.max_run_seconds) +
-                     " s of wall-clock time, this server's limit for one run (--max-run-seconds), at " +
-                     number(100 * r->progress) + " % (" + r->stage + ")");
+      transition(job, JobState::succeeded);
       return;
     }
-    if (r->interrupted) {
-      job.progress = 0;
-      job.stage.clear();
-      transition(job, JobState::queued, "the server stopped during the run; re-queued");
-    } else {
+    case RunEnd::failed:
       job.finished = utc_now_iso8601();
-      transition(job, JobState::cancelled);
-    }
-    return;
-  } catch (const UnstableRun& e) {
-    job.error = std::string("unstable run: ") + e.what();
-  } catch (const InvalidScene& e) {
-    job.error = "invalid spec: " + describe(e.errors());
-  } catch (const std::exception& e) {
-    job.error = e.what();
-    // Writers report a full disk in their own words (HDF5, a stream, SQLite): named once here.
-    const auto space = fs::space(config_.data_dir, ec);
-    if (errno == ENOSPC || (!ec && space.available < (1u << 20)))
-      job.error = "no space left in the data folder (" + std::to_string(ec ? 0 : space.available) +
-                  " bytes free): " + job.error;
+      transition(job, JobState::failed, end.error);
+      return;
+    case RunEnd::stopped:
+      if (r->interrupted) {
+        job.progress = 0;
+        job.stage.clear();
+        job.executor_ref.clear();
+        transition(job, JobState::queued, "the server stopped during the run; re-queued");
+      } else {
+        job.finished = utc_now_iso8601();
+        transition(job, JobState::cancelled);
+      }
+      return;
+    case RunEnd::detached:
+      log_event("job", {{"job", job.id}, {"left_running", job.executor_ref}});
+      return;
+    case RunEnd::lost:
+      requeue(job, std::string("the ") + executor_->name() + " executor no longer knows run " + job.executor_ref +
+                       ", which left no result");
+      return;
   }
-  fs::remove_all(partial, ec);
-  job.finished = utc_now_iso8601();
-  transition(job, JobState::failed, job.error);
 }
 
 }  // namespace recoat::server

@@ -1,8 +1,8 @@
 #pragma once
 // The queue and the worker pool, knowing nothing of HTTP: jobs are validated and admitted
-// (limits, queue length, idempotency), recorded in the JobStore, run by `workers` threads each
-// with `job_threads` engine threads, and their results written to data_dir/jobs/ID/ through
-// data_dir/jobs/ID.partial/ (renamed when complete). Recoating jobs share the settled-bed
+// (limits, queue length, idempotency), recorded in the JobStore, handed by `workers` threads to
+// the executor (executor.hpp: the local engine with `job_threads` threads, or Slurm), and their
+// results written to data_dir/jobs/ID/ through data_dir/jobs/ID.partial/ (renamed when complete). Recoating jobs share the settled-bed
 // cache data_dir/settled-beds/ (pipeline settled_bed_folder.hpp): a sweep over blade speed,
 // dose or layer thickness settles its reservoir once.
 //
@@ -10,6 +10,9 @@
 // the run) go back to the queue at their old place; one that has already been started
 // `max_attempts` times is failed with that reason instead, so a spec that crashes the server
 // cannot crash it forever. A graceful stop (SIGINT/SIGTERM) interrupts running jobs the same way.
+// Jobs an executor runs outside this process (Slurm) are not interrupted: they keep running,
+// and the next start re-attaches them by their executor reference (attempts unchanged); one the
+// executor no longer knows and that left no result is re-queued under the same max_attempts rule.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -19,10 +22,12 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "executor.hpp"
 #include "job_store.hpp"
 #include "recoat/errors.hpp"
 #include "recoat/settled_bed_folder.hpp"
@@ -61,7 +66,8 @@ struct JobPage {
 
 class JobService {
  public:
-  explicit JobService(ServiceConfig config);  // opens the store, recovers, starts the workers
+  // Opens the store, recovers, starts the workers. No executor: a LocalExecutor from `config`.
+  explicit JobService(ServiceConfig config, std::unique_ptr<Executor> executor = nullptr);
   ~JobService();                              // stop()
   JobService(const JobService&) = delete;
   JobService& operator=(const JobService&) = delete;
@@ -87,6 +93,7 @@ class JobService {
   };
   Counts counts();
   const ServiceConfig& config() const { return config_; }
+  const char* executor_name() const { return executor_->name(); }
 
   // Stops taking work, interrupts running jobs (back to `queued`), joins the workers.
   void stop();
@@ -95,14 +102,14 @@ class JobService {
   struct Running {
     std::atomic<bool> cancel{false};
     std::atomic<bool> interrupted{false};  // by stop(): re-queue rather than cancel
-    std::atomic<bool> timed_out{false};    // past max_run_seconds: fail rather than cancel
     std::mutex mutex;
     double progress = 0.0;
     std::string stage;
   };
   void recover();
   void worker_loop();
-  void run_job(JobRecord job);
+  void run_job(JobRecord job, bool reattach);
+  void requeue(JobRecord& job, const std::string& why);
   void transition(JobRecord& job, JobState to, const std::string& why = "");
   std::string new_id();
 
@@ -110,7 +117,9 @@ class JobService {
   JobStore store_;
   std::mutex mutex_;  // queue_, running_, stopping_, submissions
   std::condition_variable wake_;
+  std::unique_ptr<Executor> executor_;
   std::deque<std::string> queue_;
+  std::set<std::string> reattach_;  // queued ids whose run goes on in the executor: follow, not start
   std::map<std::string, std::shared_ptr<Running>> running_;
   bool stopping_ = false;
   std::vector<std::thread> workers_;

@@ -27,7 +27,7 @@ namespace {
 
 constexpr const char* kColumns =
     "seq, id, state, kind, name, spec, spec_hash, idempotency_key, created, started, finished, progress, stage, "
-    "error, attempts, particles, files, metrics, summary, wall_time";
+    "error, attempts, particles, files, metrics, summary, wall_time, executor_ref";
 
 // A prepared statement that finalizes itself; bind() by 1-based index.
 class Statement {
@@ -97,6 +97,7 @@ JobRecord read_row(const Statement& s) {
   j.metrics = s.text(17);
   j.summary = s.text(18);
   j.wall_time = s.real(19);
+  j.executor_ref = s.text(20);
   return j;
 }
 
@@ -120,6 +121,13 @@ JobStore::JobStore(const std::filesystem::path& file) : file_(file) {
       " progress REAL NOT NULL DEFAULT 0, stage TEXT, error TEXT, attempts INTEGER NOT NULL DEFAULT 0,"
       " particles INTEGER NOT NULL DEFAULT 0, files TEXT, metrics TEXT, summary TEXT, wall_time REAL)");
   exec("CREATE INDEX IF NOT EXISTS jobs_state ON jobs (state, seq)");
+  // Added with the Slurm executor: a data folder from before it gets the column.
+  bool has_executor_ref = false;
+  {
+    Statement columns(db_, "PRAGMA table_info(jobs)");
+    while (columns.step()) has_executor_ref |= columns.text(1) == "executor_ref";
+  }
+  if (!has_executor_ref) exec("ALTER TABLE jobs ADD COLUMN executor_ref TEXT");
 }
 
 JobStore::~JobStore() {
@@ -202,17 +210,17 @@ void JobStore::save(const JobRecord& j) {
   std::lock_guard lock(mutex_);
   Statement s(db_,
               "UPDATE jobs SET state = ?, started = ?, finished = ?, progress = ?, stage = ?, error = ?, "
-              "attempts = ?, files = ?, metrics = ?, summary = ?, wall_time = ? WHERE id = ?");
+              "attempts = ?, files = ?, metrics = ?, summary = ?, wall_time = ?, executor_ref = ? WHERE id = ?");
   s.bind(1, std::string(to_string(j.state))).bind_or_null(2, j.started).bind_or_null(3, j.finished);
   s.bind(4, j.progress).bind(5, j.stage).bind_or_null(6, j.error).bind(7, std::int64_t{j.attempts});
   s.bind_or_null(8, j.files).bind_or_null(9, j.metrics).bind_or_null(10, j.summary).bind(11, j.wall_time);
-  s.bind(12, j.id);
+  s.bind_or_null(12, j.executor_ref).bind(13, j.id);
   s.step();
 }
 
 void JobStore::save_progress(const std::string& id, double progress, const std::string& stage) {
   std::lock_guard lock(mutex_);
-  Statement s(db_, "UPDATE jobs SET progress = ?, stage = ? WHERE id = ? AND state = 'running'");
+  Statement s(db_, "UPDATE jobs SET progress = ?, stage = ? WHERE id = ? AND state IN ('queued', 'running')");
   s.bind(1, progress).bind(2, stage).bind(3, id);
   s.step();
 }

@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -14,6 +17,7 @@
 #include "job_service.hpp"
 #include "log.hpp"
 #include "recoat/atomic_file.hpp"
+#include "slurm_executor.hpp"
 
 using namespace recoat::server;
 
@@ -25,8 +29,18 @@ const char* kUsage =
     "  --port N                 TCP port, 0 for any free one (default 8080)\n"
     "  --port-file FILE         write the bound port to FILE once listening\n"
     "  --data DIR               job database and results (default ./recoat-data)\n"
-    "  --workers N              jobs run at once (default 1)\n"
-    "  --job-threads N          engine threads per job (default: cores / workers)\n"
+    "  --executor local|slurm   what runs the jobs: this server's worker threads (default), or\n"
+    "                           Slurm, one batch job of `recoat run` per job (README: Slurm)\n"
+    "  --workers N              jobs run at once (local, default 1), or handed to Slurm at once\n"
+    "                           (slurm, default 32: Slurm queues them for its CPUs)\n"
+    "  --job-threads N          engine threads per job (default: cores / workers; slurm: 1)\n"
+    "  --slurm-partition P      sbatch --partition (default: the cluster's default)\n"
+    "  --slurm-account A        sbatch --account\n"
+    "  --slurm-cpus-per-task N  CPUs per job, also its engine threads (default: --job-threads)\n"
+    "  --slurm-extra 'OPTS'     more sbatch options, split at spaces (e.g. '--mem=4G --qos=long')\n"
+    "  --slurm-poll-seconds S   how often one squeue follows every job (default 1)\n"
+    "  --recoat PATH            the runner Slurm jobs start, at a path the compute nodes see\n"
+    "                           (default: recoat beside recoat-server, else ../runner/recoat)\n"
     "  --max-queue N            queued jobs before submissions get 503 (default 64)\n"
     "  --max-particles N        largest job accepted (default 100000)\n"
     "  --max-simulated-time S   longest simulated time accepted [s] (default 5)\n"
@@ -61,12 +75,34 @@ double real(const std::string& flag, const std::string& v, double lo, double hi)
   return x;
 }
 
+std::vector<std::string> split_at_spaces(const std::string& s) {
+  std::vector<std::string> words;
+  std::istringstream in(s);
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+// The runner a Slurm job starts: given, or the one installed or built beside this server.
+std::filesystem::path find_recoat(const std::string& given) {
+  namespace fs = std::filesystem;
+  if (!given.empty()) {
+    if (!fs::is_regular_file(given)) throw BadOption("--recoat = '" + given + "': no such file");
+    return fs::absolute(given);
+  }
+  const fs::path self = fs::read_symlink("/proc/self/exe").parent_path();
+  for (const fs::path& p : {self / "recoat", self.parent_path() / "runner" / "recoat"})
+    if (fs::is_regular_file(p)) return p;
+  throw BadOption("--executor slurm: no recoat beside " + self.string() + " nor in ../runner; name it with --recoat");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   ServiceConfig service;
   HttpConfig http;
-  std::string port_file;
+  std::string port_file, executor = "local", recoat_path;
+  SlurmConfig slurm;
+  bool workers_given = false, cpus_given = false;
   if (const char* t = std::getenv("RECOAT_TOKEN")) http.token = t;
   try {
     for (int a = 1; a < argc; ++a) {
@@ -81,7 +117,19 @@ int main(int argc, char** argv) {
       else if (k == "--port") http.port = static_cast<int>(integer(k, v, 0, 65535));
       else if (k == "--port-file") port_file = v;
       else if (k == "--data") service.data_dir = v;
-      else if (k == "--workers") service.workers = static_cast<int>(integer(k, v, 1, 256));
+      else if (k == "--workers") service.workers = static_cast<int>(integer(k, v, 1, 256)), workers_given = true;
+      else if (k == "--executor") {
+        if (v != "local" && v != "slurm") throw BadOption("--executor = '" + v + "': local or slurm");
+        executor = v;
+      } else if (k == "--slurm-partition") slurm.partition = v;
+      else if (k == "--slurm-account") slurm.account = v;
+      else if (k == "--slurm-cpus-per-task")
+        slurm.cpus_per_task = static_cast<int>(integer(k, v, 1, 1024)), cpus_given = true;
+      else if (k == "--slurm-extra") {
+        for (auto& w : split_at_spaces(v)) slurm.extra.push_back(w);
+      } else if (k == "--slurm-poll-seconds")
+        slurm.poll_interval = std::chrono::milliseconds(std::llround(1000 * real(k, v, 0.01, 3600)));
+      else if (k == "--recoat") recoat_path = v;
       else if (k == "--job-threads") service.job_threads = static_cast<int>(integer(k, v, 1, 1024));
       else if (k == "--max-queue") service.max_queue = static_cast<std::size_t>(integer(k, v, 1, 1000000));
       else if (k == "--max-particles") service.max_particles = static_cast<std::size_t>(integer(k, v, 1, 100000000));
@@ -98,6 +146,14 @@ int main(int argc, char** argv) {
       else if (k == "--token") http.token = v;
       else throw BadOption(k + ": unknown option");
     }
+    if (executor == "slurm") {
+      slurm.recoat = find_recoat(recoat_path);
+      if (!workers_given) service.workers = 32;
+      if (!cpus_given) slurm.cpus_per_task = service.job_threads > 0 ? service.job_threads : 1;
+      service.job_threads = slurm.cpus_per_task;
+      slurm.data_dir = std::filesystem::absolute(service.data_dir);
+      slurm.max_run_seconds = service.max_run_seconds;
+    }
   } catch (const BadOption& e) {
     std::fprintf(stderr, "recoat-server: %s\n%s", e.what(), kUsage);
     return 2;
@@ -113,7 +169,9 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   try {
-    JobService jobs(service);
+    std::unique_ptr<Executor> runs;  // none: the local executor
+    if (executor == "slurm") runs = std::make_unique<SlurmExecutor>(slurm);
+    JobService jobs(service, std::move(runs));
     HttpApi api(jobs, http);
     const int port = api.bind();
     if (!port_file.empty()) {
@@ -121,6 +179,7 @@ int main(int argc, char** argv) {
     }
     log_event("listening", {{"url", "http://" + http.host + ":" + std::to_string(port)},
                             {"data", service.data_dir.string()},
+                            {"executor", jobs.executor_name()},
                             {"workers", jobs.config().workers},
                             {"job_threads", jobs.config().job_threads},
                             {"auth", !http.token.empty()}});

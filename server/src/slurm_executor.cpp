@@ -1,0 +1,338 @@
+#include "slurm_executor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "log.hpp"
+#include "recoat/atomic_file.hpp"
+#include "recoat/run_spec.hpp"
+#include "run_errors.hpp"
+
+namespace recoat::server {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kRefPrefix = "slurm:";
+
+// Slurm's job states, by what the executor does with them.
+bool is_waiting(const std::string& s) {
+  return s == "PENDING" || s == "CONFIGURING" || s == "REQUEUED" || s == "REQUEUE_HOLD" || s == "REQUEUE_FED" ||
+         s == "RESV_DEL_HOLD" || s == "SUSPENDED" || s == "STOPPED" || s == "RESIZING" || s == "SIGNALING";
+}
+bool is_running(const std::string& s) { return s == "RUNNING" || s == "COMPLETING" || s == "STAGE_OUT"; }
+
+std::string quoted(const std::string& s) {  // for the batch script (POSIX sh)
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string first_line(const std::string& s) {
+  std::string line = s.substr(0, s.find('\n'));
+  if (line.size() > 300) line = line.substr(0, 300) + "...";
+  return line;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::optional<json> read_json(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return std::nullopt;
+  try {
+    return json::parse(read_text(p));
+  } catch (const json::exception&) {
+    return std::nullopt;  // written atomically, so only a foreign file gets here
+  }
+}
+
+// `scontrol show job -o ID`: its Key=Value fields, empty when Slurm does not know the job.
+std::map<std::string, std::string> show_job(const std::string& id) {
+  std::map<std::string, std::string> fields;
+  const CommandResult r = run_command({"scontrol", "show", "job", "-o", id});
+  if (!r.ok()) return fields;
+  std::istringstream words(r.out);
+  std::string w;
+  while (words >> w)
+    if (const auto eq = w.find('='); eq != std::string::npos) fields[w.substr(0, eq)] = w.substr(eq + 1);
+  return fields;
+}
+
+}  // namespace
+
+// One poller for every job followed: `squeue -j ID,ID,...` once per interval, so a sweep of many
+// jobs costs the controller one query per interval, not one per job.
+class SlurmExecutor::Queue {
+ public:
+  struct State {
+    bool fresh = false;  // from a poll that answered after the call
+    bool known = false;  // listed by squeue
+    std::string state, reason;
+  };
+
+  explicit Queue(std::chrono::milliseconds interval) : interval_(interval), thread_([this] { loop(); }) {}
+  ~Queue() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  void follow(const std::string& id) {
+    std::lock_guard lock(mutex_);
+    ++followers_[id];
+  }
+  void forget(const std::string& id) {
+    std::lock_guard lock(mutex_);
+    if (--followers_[id] <= 0) {
+      followers_.erase(id);
+      states_.erase(id);
+    }
+  }
+  // The job's state as the next poll after this call sees it (not fresh if none answers soon).
+  State next(const std::string& id) {
+    std::unique_lock lock(mutex_);
+    const std::uint64_t seen = polls_;
+    polled_.wait_for(lock, interval_ * 3 + std::chrono::seconds(30), [&] { return stop_ || polls_ > seen; });
+    State s;
+    if (polls_ > seen)
+      if (auto it = states_.find(id); it != states_.end()) s = it->second;
+    s.fresh = polls_ > seen;
+    return s;
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(mutex_);
+    while (!stop_) {
+      std::string ids;
+      for (const auto& [id, n] : followers_) ids += (ids.empty() ? "" : ",") + id;
+      if (!ids.empty()) {
+        lock.unlock();
+        const CommandResult r = run_command({"squeue", "-h", "-t", "all", "-j", ids, "-o", "%i|%T|%r"});
+        lock.lock();
+        // Only unknown ids: squeue exits 1 with "Invalid job id specified".
+        const bool none_known = r.exit_code == 1 && r.err.find("Invalid job id") != std::string::npos;
+        if (r.ok() || none_known) {
+          for (auto& [id, s] : states_) s.known = false;
+          std::istringstream lines(r.out);
+          std::string line;
+          while (std::getline(lines, line)) {
+            const auto a = line.find('|'), b = line.find('|', a + 1);
+            if (a == std::string::npos || b == std::string::npos) continue;
+            State& s = states_[line.substr(0, a)];
+            s.known = true;
+            s.state = line.substr(a + 1, b - a - 1);
+            s.reason = line.substr(b + 1);
+          }
+          for (const auto& [id, n] : followers_) states_.try_emplace(id);
+          ++polls_;
+          polled_.notify_all();
+          failing_ = false;
+        } else if (!failing_) {
+          failing_ = true;  // logged once per outage
+          log_event("slurm", {{"squeue_failed", first_line(r.err.empty() ? r.out : r.err)}, {"exit", r.exit_code}});
+        }
+      }
+      wake_.wait_for(lock, interval_, [&] { return stop_; });
+    }
+    polled_.notify_all();
+  }
+
+  std::chrono::milliseconds interval_;
+  std::mutex mutex_;
+  std::condition_variable wake_, polled_;
+  std::map<std::string, int> followers_;
+  std::map<std::string, State> states_;
+  std::uint64_t polls_ = 0;
+  bool stop_ = false, failing_ = false;
+  std::thread thread_;
+};
+
+SlurmExecutor::SlurmExecutor(SlurmConfig config)
+    : config_(std::move(config)), queue_(std::make_unique<Queue>(config_.poll_interval)) {}
+
+SlurmExecutor::~SlurmExecutor() = default;
+
+long SlurmExecutor::time_limit_minutes(const JobRecord& job) const {
+  const SpecPlan plan = plan_spec(parse_spec_document(job.spec));
+  double seconds = 60 + plan.max_particle_steps * config_.seconds_per_particle_step / std::max(1, config_.cpus_per_task);
+  seconds = std::min(seconds, config_.max_run_seconds);
+  return std::max(1L, static_cast<long>(std::ceil(seconds / 60)));
+}
+
+RunEnd SlurmExecutor::run(const JobRecord& job, const fs::path& partial, const RunHooks& hooks) {
+  RunEnd end;
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial);
+  write_file_atomically(partial / ".spec.json", job.spec);
+  const std::string threads = std::to_string(config_.cpus_per_task);
+  write_file_atomically(partial / ".batch.sh",
+                        "#!/bin/sh\n"
+                        "# recoat job " + job.id + ", written by recoat-server's Slurm executor\n"
+                        "cd " + quoted(partial.string()) + " || exit 1\n"
+                        "export OMP_NUM_THREADS=" + threads + "\n"
+                        "exec " + quoted(config_.recoat.string()) + " run .spec.json -o . --threads " + threads +
+                        " --progress-file .progress.json --outcome .outcome.json --settled-beds " +
+                        quoted((config_.data_dir / "settled-beds").string()) + "\n");
+  const long minutes = time_limit_minutes(job);
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=recoat-" + job.id,
+                                   "--output=" + (partial / ".slurm.log").string(), "--chdir=" + partial.string(),
+                                   "--time=" + std::to_string(minutes), "--ntasks=1", "--cpus-per-task=" + threads,
+                                   "--no-requeue"};
+  if (!config_.partition.empty()) argv.push_back("--partition=" + config_.partition);
+  if (!config_.account.empty()) argv.push_back("--account=" + config_.account);
+  argv.insert(argv.end(), config_.extra.begin(), config_.extra.end());
+  argv.push_back((partial / ".batch.sh").string());
+  const CommandResult r = run_command(argv, std::chrono::seconds(60));
+  std::string id = r.out.substr(0, r.out.find_first_of(";\n"));
+  if (!r.ok() || id.empty() || !std::all_of(id.begin(), id.end(), ::isdigit)) {
+    fs::remove_all(partial, ec);
+    end.error = "Slurm did not accept the job: sbatch " +
+                (r.timed_out ? std::string("did not answer within 60 s") : first_line(r.err.empty() ? r.out : r.err));
+    return end;
+  }
+  log_event("slurm", {{"job", job.id}, {"submitted", id}, {"time_minutes", minutes}});
+  hooks.submitted(kRefPrefix + id);
+  return follow(id, job, partial, hooks);
+}
+
+RunEnd SlurmExecutor::reattach(const JobRecord& job, const fs::path& partial, const RunHooks& hooks) {
+  const std::string id = job.executor_ref.substr(std::string(kRefPrefix).size());
+  log_event("slurm", {{"job", job.id}, {"reattached", id}});
+  return follow(id, job, partial, hooks);
+}
+
+RunEnd SlurmExecutor::follow(const std::string& id, const JobRecord& job, const fs::path& partial,
+                             const RunHooks& hooks) {
+  queue_->follow(id);
+  struct Forget {
+    Queue& q;
+    const std::string& id;
+    ~Forget() { q.forget(id); }
+  } forget{*queue_, id};
+  bool started = job.state == JobState::running;
+  double progress = job.progress;
+  for (;;) {
+    if (!hooks.keep_going()) {
+      if (hooks.interrupted()) return {RunEnd::detached};
+      return cancel(id, partial);
+    }
+    Queue::State s = queue_->next(id);
+    if (!s.fresh) {
+      hooks.progress(progress, "slurm: the controller does not answer (squeue)");
+      continue;
+    }
+    if (!s.known) {  // gone from squeue: one more look, then what the run left behind
+      const auto fields = show_job(id);
+      if (fields.empty()) return result_or_lost(id, job, partial);
+      s.state = fields.count("JobState") ? fields.at("JobState") : "";
+      s.reason = fields.count("Reason") ? fields.at("Reason") : "";
+    }
+    if (is_waiting(s.state)) {
+      hooks.progress(0, "slurm: " + s.state + " (" + s.reason + ")");
+    } else if (is_running(s.state)) {
+      if (!started) hooks.started();
+      started = true;
+      if (const auto p = read_json(partial / ".progress.json"); p && p->contains("overall")) {
+        progress = p->value("overall", 0.0);
+        hooks.progress(progress, p->value("stage", std::string()));
+      }
+    } else {
+      return finish(id, s.state, s.reason, job, partial);
+    }
+  }
+}
+
+RunEnd SlurmExecutor::result_or_lost(const std::string& id, const JobRecord& job, const fs::path& partial) {
+  const auto outcome = read_json(partial / ".outcome.json");
+  if (outcome && outcome->value("status", "") == "succeeded") return finish(id, "COMPLETED", "None", job, partial);
+  if (outcome && outcome->value("status", "") == "failed") return finish(id, "FAILED", "NonZeroExitCode", job, partial);
+  log_event("slurm", {{"job", job.id}, {"lost", id}});
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  return {RunEnd::lost};
+}
+
+RunEnd SlurmExecutor::finish(const std::string& id, const std::string& state, const std::string& reason,
+                             const JobRecord& job, const fs::path& partial) {
+  RunEnd end;
+  const auto outcome = read_json(partial / ".outcome.json");
+  const std::string status = outcome ? outcome->value("status", "") : "";
+  const std::string slurm_job = "Slurm job " + id;
+  if (state == "COMPLETED" && status == "succeeded") {
+    const fs::path metrics = partial / outcome->value("metrics_file", "metrics.json");
+    if (const auto m = read_json(metrics)) {
+      end.kind = RunEnd::succeeded;
+      end.metrics = m->dump();
+      end.summary = outcome->value("summary", "");
+      end.wall_time = outcome->value("wall_time", 0.0);
+      std::error_code ec;
+      for (const char* f : {".progress.json", ".outcome.json", ".spec.json"}) fs::remove(partial / f, ec);
+      return end;
+    }
+    end.error = slurm_job + " completed, but its metrics file is missing";
+  } else if (status == "failed") {
+    end.error = outcome->value("error", std::string("the run failed"));  // the words the local executor uses
+  } else if (state == "TIMEOUT") {
+    end.error = slurm_job + " was stopped by Slurm at its time limit (TIMEOUT, --time=" +
+                std::to_string(time_limit_minutes(job)) +
+                " min: the plan's bound of the work, at most --max-run-seconds)";
+  } else if (state == "NODE_FAIL") {
+    const auto fields = show_job(id);
+    const std::string node = fields.count("NodeList") ? fields.at("NodeList") : "its node";
+    end.error = slurm_job + " failed: Slurm lost the node it ran on (NODE_FAIL, " + node + ", Reason=" + reason + ")";
+  } else if (state == "OUT_OF_MEMORY") {
+    end.error = slurm_job + " ran out of memory (OUT_OF_MEMORY): ask for more with --slurm-extra --mem=...";
+  } else if (state == "CANCELLED") {
+    end.error = slurm_job + " was cancelled in Slurm, not through this server (CANCELLED, Reason=" + reason + ")";
+  } else {
+    const auto fields = show_job(id);
+    const std::string code = fields.count("ExitCode") ? fields.at("ExitCode") : "unknown";
+    end.error = slurm_job + " ended " + state + " (Reason=" + reason + ", exit code " + code +
+                ") before recoat reported a result: the batch script could not start or the run crashed; "
+                "its log is jobs/" + job.id + ".slurm.log on the server";
+  }
+  keep_log_and_remove(job, partial);
+  return end;
+}
+
+RunEnd SlurmExecutor::cancel(const std::string& id, const fs::path& partial) {
+  const CommandResult r = run_command({"scancel", id});
+  log_event("slurm", {{"scancel", id}, {"exit", r.exit_code}});
+  // Wait until the job has stopped writing before its files go (scancel only asks).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < give_up) {
+    const Queue::State s = queue_->next(id);
+    if (s.fresh && (!s.known || (!is_waiting(s.state) && !is_running(s.state)))) break;
+  }
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  return {RunEnd::stopped};
+}
+
+void SlurmExecutor::keep_log_and_remove(const JobRecord& job, const fs::path& partial) const {
+  std::error_code ec;
+  fs::rename(partial / ".slurm.log", config_.data_dir / "jobs" / (job.id + ".slurm.log"), ec);
+  fs::remove_all(partial, ec);
+}
+
+}  // namespace recoat::server
