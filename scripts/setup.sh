@@ -4,7 +4,8 @@
 # RECOAT_WITH_PARAVIEW=1 (scripts/test.sh's default) also installs Debian's ParaView (313
 # packages, 237 MB; 86 s measured here, up to 3 min on a busy machine), with which the suite
 # opens every result sidecar in pvbatch. RECOAT_WITH_FUZZ=1 (also test.sh's default) installs
-# clang for the libFuzzer targets.
+# clang for the libFuzzer targets. RECOAT_WITH_SLURM=1 (test.sh's default) installs Debian's
+# Slurm and munge, with which the suite runs the server's Slurm executor on a one-node cluster.
 set -euo pipefail
 pkgs=(
   build-essential cmake pkg-config git
@@ -23,6 +24,11 @@ case "${RECOAT_WITH_FUZZ:-0}" in
   1) pkgs+=(clang libclang-rt-14-dev libomp-14-dev) ;;  # libFuzzer and the sanitizers (scripts/fuzz.sh)
   0) ;;
   *) echo "setup: RECOAT_WITH_FUZZ must be 0 or 1, not '${RECOAT_WITH_FUZZ}'" >&2; exit 2 ;;
+esac
+case "${RECOAT_WITH_SLURM:-0}" in
+  1) pkgs+=(slurm-wlm munge) ;;  # slurmctld, slurmd, sbatch/squeue/scontrol/scancel (tests/server/slurm_cluster.py)
+  0) ;;
+  *) echo "setup: RECOAT_WITH_SLURM must be 0 or 1, not '${RECOAT_WITH_SLURM}'" >&2; exit 2 ;;
 esac
 case "${RECOAT_WITH_PARAVIEW:-0}" in
   1) pkgs+=(paraview python3-paraview xvfb) ;;  # pvbatch opens the result files as a user's ParaView would; renders on Xvfb

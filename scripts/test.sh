@@ -2,11 +2,15 @@
 # Sets up, builds and runs the whole test suite (ctest). Exits non-zero on any failure.
 # It installs ParaView too and opens every result file in it; RECOAT_WITH_PARAVIEW=0 skips that.
 # Then it builds the libFuzzer targets with clang and runs each for RECOAT_FUZZ_SECONDS (60)
-# from its seed corpus (scripts/fuzz.sh); RECOAT_WITH_FUZZ=0 skips that.
+# from its seed corpus (scripts/fuzz.sh); RECOAT_WITH_FUZZ=0 skips that. It installs Slurm and
+# munge for the Slurm executor's tests (a one-node cluster on localhost, as root);
+# RECOAT_WITH_SLURM=0 skips those tests (they say so), otherwise a missing Slurm fails them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export RECOAT_WITH_PARAVIEW=${RECOAT_WITH_PARAVIEW:-1}
 export RECOAT_WITH_FUZZ=${RECOAT_WITH_FUZZ:-1}
+export RECOAT_WITH_SLURM=${RECOAT_WITH_SLURM:-1}
+export RECOAT_REQUIRE_SLURM=$RECOAT_WITH_SLURM
 t0=$SECONDS
 bash scripts/setup.sh
 t1=$SECONDS

@@ -188,10 +188,11 @@ RunEnd SlurmExecutor::run(const JobRecord& job, const fs::path& partial, const R
   write_file_atomically(partial / ".batch.sh",
                         "#!/bin/sh\n"
                         "# recoat job " + job.id + ", written by recoat-server's Slurm executor\n"
-                        "cd " + quoted(partial.string()) + " || exit 1\n"
                         "export OMP_NUM_THREADS=" + threads + "\n"
-                        "exec " + quoted(config_.recoat.string()) + " run .spec.json -o . --threads " + threads +
-                        " --progress-file .progress.json --outcome .outcome.json --settled-beds " +
+                        "exec " + quoted(config_.recoat.string()) + " run " + quoted((partial / ".spec.json").string()) +
+                        " -o " + quoted(partial.string()) + " --threads " + threads + " --progress-file " +
+                        quoted((partial / ".progress.json").string()) + " --outcome " +
+                        quoted((partial / ".outcome.json").string()) + " --settled-beds " +
                         quoted((config_.data_dir / "settled-beds").string()) + "\n");
   const long minutes = time_limit_minutes(job);
   std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=recoat-" + job.id,

@@ -5,7 +5,7 @@ RECOAT_WITH_SLURM=1).
 
     with SlurmCluster() as cluster:
         env = cluster.env          # SLURM_CONF for sbatch, squeue, ... and for recoat-server
-        cluster.stop_slurmd()      # the node is lost: its jobs end NODE_FAIL
+        cluster.lose_node("ID")    # slurmd, its steps and the runs killed: the jobs end NODE_FAIL
 
 Run as a program it starts a cluster and waits (for trying things by hand):
     python3 tests/server/slurm_cluster.py     # prints the SLURM_CONF to export; Ctrl-C stops it
@@ -110,10 +110,23 @@ class SlurmCluster:
              f"--pid-file={m}/munged.pid", f"--log-file={m}/munged.log", f"--seed-file={m}/seed"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.wait_for(lambda: os.path.exists(f"{m}/socket"), "munged's socket")
-        self.procs["slurmctld"] = subprocess.Popen(["slurmctld", "-D", "-f", self.conf, "-i"], env=self.env,
-                                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.wait_for(lambda: self.scontrol("ping").find("UP") >= 0, "slurmctld")
+        self.start_slurmctld()
         self.start_slurmd()
+
+    def start_slurmctld(self, clear_jobs=False):
+        self.procs["slurmctld"] = subprocess.Popen(
+            ["slurmctld", "-D", "-f", self.conf, "-i"] + (["-c"] if clear_jobs else []), env=self.env,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.wait_for(lambda: self.scontrol("ping").find("UP") >= 0, "slurmctld")
+
+    def restart_slurmctld(self, clear_jobs=False):
+        """A new slurmctld; with clear_jobs a cold start (-c) that forgets every job."""
+        p = self.procs.pop("slurmctld")
+        p.terminate()
+        p.wait(30)
+        self.start_slurmctld(clear_jobs)
+        if "slurmd" in self.procs:
+            self.wait_for(lambda: self.node_state() in ("IDLE", "MIXED", "ALLOCATED"), "the node after a restart", 60)
 
     def start_slurmd(self):
         self.procs["slurmd"] = subprocess.Popen(["slurmd", "-D", "-f", self.conf, "-N", "localhost"], env=self.env,
@@ -126,6 +139,15 @@ class SlurmCluster:
         if p:
             p.kill()
             p.wait()
+
+    def lose_node(self, *run_patterns):
+        """The node dies: slurmd, its job steps and the runs matching run_patterns (pkill -f) are
+        killed at once, so nobody tells slurmctld how the jobs ended: after SlurmdTimeout it marks
+        the node DOWN and the jobs NODE_FAIL."""
+        self.stop_slurmd()
+        subprocess.run(["pkill", "-KILL", "slurmstepd"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for pattern in run_patterns:
+            subprocess.run(["pkill", "-KILL", "-f", pattern], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def node_state(self):
         out = self.scontrol("show", "node", "localhost", "-o")
@@ -160,6 +182,13 @@ class SlurmCluster:
         raise RuntimeError(f"{what} not ready after {timeout} s; logs in {self.dir}")
 
     def stop(self):
+        # Every job of this private cluster is the test's: cancel them and let the node kill the runs.
+        if self.procs.get("slurmctld") and self.procs["slurmctld"].poll() is None:
+            subprocess.run(["scancel", "--full", "-u", "root"], env=self.env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, timeout=30)
+            t0 = time.time()
+            while time.time() - t0 < 15 and any(s in ("RUNNING", "COMPLETING") for _, s in self.squeue().values()):
+                time.sleep(0.3)
         for name in ("slurmd", "slurmctld", "munged"):
             p = self.procs.pop(name, None)
             if p and p.poll() is None:
