@@ -74,6 +74,24 @@ std::map<std::string, std::string> show_job(const std::string& id) {
   return fields;
 }
 
+// Accounting, where the cluster keeps it (sacct): the final state of a job slurmctld has
+// forgotten. Empty where there is no accounting: then what the run left decides.
+std::map<std::string, std::string> sacct_job(const std::string& id) {
+  std::map<std::string, std::string> fields;
+  const CommandResult r = run_command({"sacct", "-n", "-X", "-P", "-j", id, "-o", "JobID,State,ExitCode,NodeList"});
+  if (!r.ok()) return fields;
+  std::istringstream row(first_line(r.out));
+  std::string job_id, state, code, nodes;
+  if (!std::getline(row, job_id, '|') || job_id != id || !std::getline(row, state, '|')) return fields;
+  std::getline(row, code, '|');
+  std::getline(row, nodes, '|');
+  fields["JobState"] = state.substr(0, state.find(' '));  // "CANCELLED by 0"
+  fields["Reason"] = "from accounting";
+  fields["ExitCode"] = code;
+  fields["NodeList"] = nodes;
+  return fields;
+}
+
 }  // namespace
 
 // One poller for every job followed: `squeue -j ID,ID,...` once per interval, so a sweep of many
@@ -242,8 +260,9 @@ RunEnd SlurmExecutor::follow(const std::string& id, const JobRecord& job, const 
       hooks.progress(progress, "slurm: the controller does not answer (squeue)");
       continue;
     }
-    if (!s.known) {  // gone from squeue: one more look, then what the run left behind
-      const auto fields = show_job(id);
+    if (!s.known) {  // gone from squeue: one more look, accounting, then what the run left behind
+      auto fields = show_job(id);
+      if (fields.empty()) fields = sacct_job(id);
       if (fields.empty()) return result_or_lost(id, job, partial);
       s.state = fields.count("JobState") ? fields.at("JobState") : "";
       s.reason = fields.count("Reason") ? fields.at("Reason") : "";

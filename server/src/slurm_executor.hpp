@@ -1,8 +1,8 @@
 #pragma once
 // Runs each job as a Slurm batch job: a generated script that runs `recoat run SPEC -o
 // DATA/jobs/ID.partial` on a compute node. Slurm is reached only through its commands (sbatch,
-// squeue, scontrol, scancel; sacct is not needed), so any Slurm the server's host can submit to
-// will do. DATA must be a folder the compute nodes see at the same path.
+// squeue, scontrol, scancel; sacct only where accounting answers, for a job slurmctld has
+// forgotten), so any Slurm the server's host can submit to will do. DATA must be a folder the compute nodes see at the same path.
 //
 // In the job's folder (hidden: not in the manifest, never served): .spec.json, .batch.sh,
 // .slurm.log (the batch job's output), .progress.json and .outcome.json (written by `recoat run
