@@ -8,7 +8,8 @@ folder already holds its metrics: re-running the same command resumes where the 
 e.g.  g4-f0.3-s2=examples/surface-energy-4x.json,powder.seed=2,numerics.time_step_factor=0.3
 
 Each finished run keeps (a few hundred kB in all): metrics.json, particles.csv.gz (the final
-particles, so that a metric definition can be re-applied without simulating again), spec.json
+particles as id,x,y,z,r, so that a metric definition can be re-applied with `recoat analyze`
+without simulating again), spec.json
 (the exact spec run) and run.json (wall time, threads, git commit, host). result.h5 is dropped.
 Values are parsed as JSON where they parse, else kept as strings. A factor above 0.2 also sets
 numerics.allow_unsafe_time_step, which the engine asks for there.
@@ -57,6 +58,17 @@ def git_commit(given):
         return ""
 
 
+def compact_particles(src, dst):
+    """The final particles as id,x,y,z,r (what `recoat analyze` reads), gzipped; velocities dropped."""
+    with open(src) as f, gzip.open(dst, "wt") as out:
+        header = f.readline().strip().split(",")
+        cols = [header.index(c) for c in ("id", "x", "y", "z", "r")]
+        out.write("id,x,y,z,r\n")
+        for line in f:
+            v = line.rstrip("\n").split(",")
+            out.write(",".join(v[c] for c in cols) + "\n")
+
+
 def run_one(results, recoat, threads, commit, name, base, changes):
     folder = os.path.join(results, name)
     if os.path.exists(os.path.join(folder, "metrics.json")):
@@ -85,8 +97,7 @@ def run_one(results, recoat, threads, commit, name, base, changes):
         print(f"{name}: failed with exit code {rc} (see {work}/log.txt)", flush=True)
         return False
     metrics = json.load(open(os.path.join(out, "metrics.json")))
-    with open(os.path.join(out, "particles.csv"), "rb") as src, gzip.open(os.path.join(work, "particles.csv.gz"), "wb") as dst:
-        shutil.copyfileobj(src, dst)
+    compact_particles(os.path.join(out, "particles.csv"), os.path.join(work, "particles.csv.gz"))
     with open(os.path.join(work, "run.json"), "w") as f:
         json.dump({"base": base, "changes": changes, "threads": threads, "wall_time": wall,
                    "commit": git_commit(commit), "host": socket.gethostname(),
