@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "recoat/sha256.hpp"
 #include "service_client.hpp"
 
 namespace fs = std::filesystem;
@@ -30,7 +30,9 @@ const char* kUsage =
     "  cancel ID                                          cancel a queued/running job, delete a finished one\n"
     "  sweep SPEC.json --vary FIELD=v1,v2,... [--vary ...] [-o FILE.csv] [--key-prefix P]\n"
     "        submit every combination (FIELD is a JSON path such as contact.surface_energy),\n"
-    "        wait, and write one CSV row of metrics per job (stdout without -o)\n"
+    "        wait, and write one CSV row of metrics per job (stdout without -o). Each job's\n"
+    "        idempotency key is its canonical spec's SHA-256 (P + the combination's number with\n"
+    "        --key-prefix), so the same sweep run again reuses every job that did not fail\n"
     "Server from --server or RECOAT_SERVER (default http://127.0.0.1:8080), token from --token or\n"
     "RECOAT_TOKEN. Exit codes: 0 ok, 1 other error, 2 usage or spec refused (4xx), 3 job failed,\n"
     "4 job cancelled, 5 no such job, 6 server unreachable or 5xx, 7 checksum mismatch, 8 queue full.\n";
@@ -127,12 +129,19 @@ json parse_value(const std::string& text) {
 }
 
 // Numeric and boolean leaves of the metrics as "a.b" columns (arrays as "a.0.b").
+// Per-particle lists of the metrics document (where each lost particle went): a CSV keeps their
+// length, not one column per particle and coordinate.
+bool is_per_particle_list(const std::string& key) { return key == "lost_particles"; }
+
 void flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
   if (j.is_object() || j.is_array()) {
     std::size_t i = 0;
-    for (auto it = j.begin(); it != j.end(); ++it, ++i)
-      flatten(*it, prefix.empty() ? (j.is_object() ? it.key() : std::to_string(i))
-                                  : prefix + "." + (j.is_object() ? it.key() : std::to_string(i)), out);
+    for (auto it = j.begin(); it != j.end(); ++it, ++i) {
+      const std::string key = j.is_object() ? it.key() : std::to_string(i);
+      const std::string path = prefix.empty() ? key : prefix + "." + key;
+      if (j.is_object() && it->is_array() && is_per_particle_list(key)) out[path + ".count"] = std::to_string(it->size());
+      else flatten(*it, path, out);
+    }
   } else if (j.is_number() || j.is_boolean()) {
     out[prefix] = j.dump();
   }
@@ -167,7 +176,6 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
   if (spec_path.empty() || vary.empty()) throw ClientError(usage, 0, "sweep needs SPEC.json and at least one --vary");
   const json base = json::parse(read_file(spec_path), nullptr, false);
   if (!base.is_object()) throw ClientError(usage, 0, spec_path + " is not a JSON object");
-  if (prefix.empty()) prefix = "sweep-" + std::to_string(std::random_device{}()) + "-";
 
   // The cartesian product, first --vary slowest.
   std::vector<std::vector<std::size_t>> combos{{}};
@@ -184,10 +192,25 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
   for (std::size_t n = 0; n < combos.size(); ++n) {
     json spec = base;
     for (std::size_t f = 0; f < vary.size(); ++f) set_path(spec, vary[f].first, vary[f].second[combos[n][f]]);
-    // Retries on a full queue; the key makes a retried or repeated submission the same job.
-    const json job = c.submit(spec.dump(), prefix + std::to_string(n), 1000);
+    // Retries on a full queue; the key makes a retried or repeated submission the same job. By
+    // default it is the canonical spec's hash (dump() sorts keys), so a sweep run again (after a
+    // crash, or to rebuild its CSV) reuses its finished jobs; one that failed or was cancelled is
+    // submitted anew under the next "-retry-K" key, so a re-run retries exactly those.
+    const std::string text = spec.dump();
+    const std::string key0 = prefix.empty() ? "spec-" + recoat::sha256_hex(text) : prefix + std::to_string(n);
+    json job;
+    bool reused = false;
+    for (int retry = 0;; ++retry) {
+      const std::string key = retry ? key0 + "-retry-" + std::to_string(retry) : key0;
+      bool created = false;
+      job = c.submit(text, key, 1000, &created);
+      reused = !created;
+      const std::string state = job["state"];
+      if (created || (state != "failed" && state != "cancelled") || retry >= 50) break;
+    }
     ids.push_back(job["id"]);
-    std::fprintf(stderr, "submitted %zu/%zu: %s\n", n + 1, combos.size(), ids.back().c_str());
+    std::fprintf(stderr, "submitted %zu/%zu: %s%s\n", n + 1, combos.size(), ids.back().c_str(),
+                 reused ? " (the same spec's earlier job, reused)" : "");
   }
   std::vector<json> final(ids.size());
   std::size_t done = 0;

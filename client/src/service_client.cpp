@@ -50,12 +50,15 @@ json ServiceClient::get_json(const std::string& path) {
   return json::parse(r->body);
 }
 
-json ServiceClient::submit(const std::string& spec_text, const std::string& key, int retries) {
+json ServiceClient::submit(const std::string& spec_text, const std::string& key, int retries, bool* created) {
   httplib::Headers h;
   if (!key.empty()) h.emplace("Idempotency-Key", key);
   for (int attempt = 0;; ++attempt) {
     auto r = http_->Post("/v1/jobs", h, spec_text, "application/json");
-    if (r && (r->status == 201 || r->status == 200)) return json::parse(r->body);
+    if (r && (r->status == 201 || r->status == 200)) {
+      if (created) *created = r->status == 201;
+      return json::parse(r->body);
+    }
     if (r && r->status == 503 && attempt < retries) {
       int wait = 5;
       if (r->has_header("Retry-After")) wait = std::max(1, std::atoi(r->get_header_value("Retry-After").c_str()));

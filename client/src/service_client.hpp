@@ -40,7 +40,9 @@ class ServiceClient {
   ~ServiceClient();
 
   // POST /v1/jobs; 503 is retried after Retry-After up to `retries` times.
-  nlohmann::json submit(const std::string& spec_text, const std::string& idempotency_key = "", int retries = 0);
+  // *created (if given): false when the server answered with an earlier job of the same key (200).
+  nlohmann::json submit(const std::string& spec_text, const std::string& idempotency_key = "", int retries = 0,
+                        bool* created = nullptr);
   nlohmann::json job(const std::string& id);
   nlohmann::json list(const std::string& state, int limit, const std::string& page_token);
   nlohmann::json metrics(const std::string& id);

@@ -221,6 +221,31 @@ def test_idempotency():
         assert status == 200 and b["id"] == a["id"] and b["state"] == "succeeded"
     finally:
         s.stop()
+    # A sweep run again retries exactly its jobs that failed: here the first server's wall-clock
+    # limit fails the slow one, and the same sweep against a server without that limit reruns it.
+    s = Server(SERVER, args=["--job-threads", "1", "--max-run-seconds", "6"])  # tiny: ~3 s; at 0.002 m/s: ~12 s
+    spec = os.path.join(s.data, "sweep-spec.json")
+    json.dump(tiny(), open(spec, "w"))
+    sweep = ["sweep", spec, "--vary", "blade.speed=0.02,0.002", "-o", os.path.join(s.data, "sweep.csv")]
+    try:
+        r = client(s, *sweep)
+        assert r.returncode == 3, r  # a job failed
+        first = list(csv.DictReader(open(os.path.join(s.data, "sweep.csv"))))
+        assert [row["state"] for row in first] == ["succeeded", "failed"], first
+    finally:
+        s.stop()
+    s.args = ["--job-threads", "1"]
+    s.start()
+    try:
+        r = client(s, *sweep)
+        assert r.returncode == 0 and r.stderr.count("reused") == 1, r
+        again = list(csv.DictReader(open(os.path.join(s.data, "sweep.csv"))))
+        assert again[0]["job"] == first[0]["job"] and again[1]["job"] != first[1]["job"], (first, again)
+        assert [row["state"] for row in again] == ["succeeded", "succeeded"], again
+        r = client(s, *sweep)  # and a third time, everything is reused (the retry's key included)
+        assert r.returncode == 0 and r.stderr.count("reused") == 2, r
+    finally:
+        s.stop()
 
 
 def test_cancel():
@@ -401,6 +426,22 @@ def test_api():
         # ... though both sweep jobs loaded the tiny job's settled reservoir from the cache.
         assert first["run"]["settled_bed_reused"] is False
         assert [row["run.settled_bed_reused"] for row in rows] == ["true", "true"], rows
+        # Per-particle lists become counts, not one column per lost particle and coordinate.
+        assert "particles.lost_particles.count" in rows[0] and not any(".lost_particles.0" in k for k in rows[0]), rows[0]
+        # The same sweep again reuses its jobs (keys from the canonical spec): no new job, the same CSV.
+        jobs_before = s.json("GET", "/v1/jobs?limit=1000")[2]["jobs"]
+        again = os.path.join(s.data, "sweep-again.csv")
+        r = client(s, "sweep", spec, "--vary", "blade.speed=0.02,0.04", "--vary", "powder.seed=3", "-o", again)
+        assert r.returncode == 0 and r.stderr.count("reused") == 2, r
+        assert open(again).read() == open(table).read()
+        assert s.json("GET", "/v1/jobs?limit=1000")[2]["jobs"] == jobs_before
+        # A job gone from the server (deleted) is submitted anew; the other is still reused.
+        assert s.request("DELETE", f"/v1/jobs/{rows[1]['job']}")[0] == 204
+        r = client(s, "sweep", spec, "--vary", "blade.speed=0.02,0.04", "--vary", "powder.seed=3", "-o", again)
+        assert r.returncode == 0 and r.stderr.count("reused") == 1, r
+        rows_again = list(csv.DictReader(open(again)))
+        assert rows_again[0]["job"] == rows[0]["job"] and rows_again[1]["job"] != rows[1]["job"], (rows, rows_again)
+        assert rows_again[1]["packing_fraction.mean"] == rows[1]["packing_fraction.mean"]  # deterministic
         beds = os.listdir(os.path.join(s.data, "settled-beds"))
         assert len(beds) == 1 and beds[0].endswith(".bed"), beds
         r = client(s, "--json", "submit", spec, "--wait")
