@@ -10,7 +10,9 @@
 //   recoat render DIR                             3D top and side views of the final layer (ParaView)
 //   recoat analyze PARTICLES --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR
 //                  [--floor Z] [--periodic-y P]   layer metrics of any particle set: a CSV with
-//                                                 x,y,z,r columns in m, or our result.h5 / trajectory.h5
+//                  [--ray-spacing D] [--profile-cell C] [--bin-size B]
+//                                                 x,y,z,r columns in m, or our result.h5 / trajectory.h5;
+//                                                 D, C, B default to the spec's metrics defaults
 // Exit codes: 0 done, 2 bad usage or invalid spec, 3 unstable run, 4 render without ParaView,
 // 130 cancelled (Ctrl-C), 1 anything else. Results are written to temporary names and renamed at the end, so an
 // interrupted run never leaves a half-written result.
@@ -50,7 +52,8 @@ int usage() {
       "  recoat validate SPEC.json\n"
       "  recoat plot DIR\n"
       "  recoat render DIR\n"
-      "  recoat analyze PARTICLES.csv|RESULT.h5 --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n",
+      "  recoat analyze PARTICLES.csv|RESULT.h5 --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n"
+      "                 [--ray-spacing D] [--profile-cell C] [--bin-size B]   (metres; default: the spec's 2.5e-6, 5e-5, 1e-4)\n",
       stderr);
   return 2;
 }
@@ -193,18 +196,34 @@ int cmd_validate(int argc, char** argv) {
   return 0;
 }
 
+// A length flag of `recoat analyze` [m], in (lo, hi] (or [lo, hi]), or an error naming it.
+double length_flag(const std::string& flag, const std::string& text, double lo, double hi, bool with_lo = false) {
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(with_lo ? x >= lo : x > lo) || !(x <= hi)) {
+    std::ostringstream allowed;
+    allowed << "a length in metres in " << (with_lo ? "[" : "(") << lo << ", " << hi << "]";
+    throw InvalidScene({{flag, text, allowed.str()}});
+  }
+  return x;
+}
+
 int cmd_analyze(int argc, char** argv) {
   std::string csv, out, window;
-  LayerMetricsOptions o;
+  LayerMetricsOptions o;  // the spec's metrics defaults (schemas/recoating-spec.schema.json, metrics.*)
   bool have_t0 = false;
   for (int a = 0; a < argc; ++a) {
     const std::string k = argv[a];
     auto next = [&]() -> std::string { return a + 1 < argc ? argv[++a] : ""; };
     if (k == "-o" || k == "--out") out = next();
-    else if (k == "--nominal-thickness") o.nominal_thickness = std::stod(next()), have_t0 = true;
+    else if (k == "--nominal-thickness") o.nominal_thickness = length_flag(k, next(), 0, 0.1), have_t0 = true;
     else if (k == "--window") window = next();
-    else if (k == "--floor") o.floor_z = std::stod(next());
-    else if (k == "--periodic-y") o.window.periodic_y = std::stod(next());
+    else if (k == "--floor") o.floor_z = length_flag(k, next(), -1, 1);
+    else if (k == "--periodic-y") o.window.periodic_y = length_flag(k, next(), 0, 1, true);
+    // The same ranges as the spec's metrics fields.
+    else if (k == "--ray-spacing") o.ray_spacing = length_flag(k, next(), 0, 1e-3);
+    else if (k == "--profile-cell") o.profile_cell = length_flag(k, next(), 0, 1e-2);
+    else if (k == "--bin-size") o.bin_size = length_flag(k, next(), 0, 1e-2);
     else if (csv.empty() && k[0] != '-') csv = k;
     else return usage();
   }

@@ -217,6 +217,54 @@ TEST(LayerMetrics, WindowMustHoldWholeBins) {
   LayerMetricsOptions o = small_window();
   o.bin_size = 130e-6;
   EXPECT_THROW(measure_layer({}, {}, o), std::invalid_argument);
+  o = small_window();
+  o.ray_spacing = 100e-6;  // divides the window, but a 50 um profile cell would hold no ray
+  EXPECT_THROW(measure_layer({}, {}, o), std::invalid_argument);
+}
+
+// z_int by brute force: every ray against every sphere, each ray in the cell of its centre.
+std::vector<double> profile_by_brute_force(const std::vector<Vec3>& c, const std::vector<double>& r,
+                                           const LayerMetricsOptions& o) {
+  const double lx = o.window.x1 - o.window.x0, ly = o.window.y1 - o.window.y0;
+  const int rx = static_cast<int>(std::lround(lx / o.ray_spacing)), ry = static_cast<int>(std::lround(ly / o.ray_spacing));
+  const int px = static_cast<int>(std::lround(lx / o.profile_cell)), py = static_cast<int>(std::lround(ly / o.profile_cell));
+  std::vector<double> cell(static_cast<std::size_t>(px * py), 0.0);
+  for (int j = 0; j < ry; ++j)
+    for (int i = 0; i < rx; ++i) {
+      const double x = o.window.x0 + (i + 0.5) * o.ray_spacing, y = o.window.y0 + (j + 0.5) * o.ray_spacing;
+      double top = o.floor_z;
+      for (std::size_t s = 0; s < c.size(); ++s) {
+        const double h2 = r[s] * r[s] - (x - c[s].x()) * (x - c[s].x()) - (y - c[s].y()) * (y - c[s].y());
+        if (h2 >= 0) top = std::max(top, c[s].z() + std::sqrt(h2));
+      }
+      const int ci = static_cast<int>((x - o.window.x0) / o.profile_cell), cj = static_cast<int>((y - o.window.y0) / o.profile_cell);
+      double& v = cell[static_cast<std::size_t>(ci + px * cj)];
+      v = std::max(v, top - o.floor_z);
+    }
+  return cell;
+}
+
+TEST(LayerMetrics, RaysThatDoNotTileTheProfileCellsEachCountInTheCellOfTheirCentre) {
+  // 20 um rays in 50 um cells (2.5 rays per cell): this once indexed past the profile's end.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Vec3> c;
+  std::vector<double> r;
+  for (int n = 0; n < 120; ++n) {
+    c.emplace_back(400e-6 * u(rng), 200e-6 * u(rng), 120e-6 * u(rng));
+    r.push_back(10e-6 + 12e-6 * u(rng));
+  }
+  for (const auto& [ray, cell] : {std::pair{20e-6, 50e-6}, std::pair{2.5e-6, 50e-6}, std::pair{12.5e-6, 100e-6},
+                                  std::pair{50e-6, 50e-6}, std::pair{20e-6, 200e-6}}) {
+    LayerMetricsOptions o = small_window();
+    o.ray_spacing = ray;
+    o.profile_cell = cell;
+    const LayerMetrics m = measure_layer(c, r, o);
+    const std::vector<double> expected = profile_by_brute_force(c, r, o);
+    ASSERT_EQ(m.surface_profile.value.size(), expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k)
+      EXPECT_NEAR(m.surface_profile.value[k], expected[k], 1e-15) << "ray " << ray << " cell " << cell << " k " << k;
+  }
 }
 
 }  // namespace

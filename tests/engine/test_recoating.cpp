@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "recoat/layer_metrics.hpp"
 #include "recoat/recoating.hpp"
 
 namespace recoat {
@@ -101,6 +102,28 @@ TEST(Recoating, BadSpecNamesEachField) {
   for (const char* f : {"bed.length", "blade.speed", "powder.particles"})  // JSON paths
     EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << f;
   EXPECT_THROW(run_recoating(s), InvalidScene);
+}
+
+TEST(Recoating, MetricsThatCannotTileTheWindowAreRefusedBeforeTheRun) {
+  auto fields_of = [](const RecoatingSpec& s) {
+    std::vector<std::string> f;
+    for (const auto& e : validate(s)) f.push_back(e.field);
+    return f;
+  };
+  RecoatingSpec s = small_bed();
+  ASSERT_TRUE(validate(s).empty());
+  s.metrics.bin_size = 0.7 * s.bed_width;  // no whole number of bins across the bed's width
+  EXPECT_EQ(fields_of(s), std::vector<std::string>{"metrics.bin_size"});
+  s = small_bed();
+  s.metrics.profile_cell = s.metrics.ray_spacing / 2;  // divides the window, but holds no ray
+  EXPECT_EQ(fields_of(s), std::vector<std::string>{"metrics.profile_cell"});
+  s = small_bed();
+  s.metrics.ray_spacing = 20e-6;  // 2.5 rays per 50 um cell: allowed (each ray in its centre's cell)
+  EXPECT_TRUE(validate(s).empty());
+  s = small_bed();
+  s.window_x0 = 0.1 * s.bed_length;
+  s.window_x1 = 1.5 * s.bed_length;
+  EXPECT_EQ(fields_of(s), std::vector<std::string>{"metrics.window.x1"});
 }
 
 TEST(Recoating, CancelStopsPromptly) {

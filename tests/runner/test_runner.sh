@@ -35,6 +35,31 @@ assert abs(phi - math.pi / 6) < 1e-6, phi
 assert m["layer_height"]["std"] < 1e-12, m["layer_height"]
 assert m["particles"]["total"] == 96
 PY
+# The metric's resolution flags (issue 19), on the lattice with one top sphere taken out: a
+# profile cell of one sphere sees the hole, a cell of four does not; bins of one sphere column
+# see it more than bins of four; coarse rays miss the apexes; bad values name the flag.
+grep -v "^0.00017500000000000003,2.5e-05,0.000125," "$tmp/lattice.csv" > "$tmp/holed.csv"
+[ "$(wc -l < "$tmp/holed.csv")" = 96 ] || { echo "holed lattice: expected 95 spheres"; exit 1; }
+for v in "cell50 --profile-cell 50e-6" "cell200 --profile-cell 200e-6" "bin50 --bin-size 50e-6" \
+         "bin200 --bin-size 200e-6" "ray20 --ray-spacing 20e-6" "ray2 --ray-spacing 2e-6"; do
+  set -- $v
+  "$recoat" analyze "$tmp/holed.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 "$2" "$3" -o "$tmp/$1" > /dev/null
+done
+/usr/bin/python3 - "$tmp" <<'PY'
+import json, sys
+m = {k: json.load(open(f"{sys.argv[1]}/{k}/metrics.json")) for k in ("cell50", "cell200", "bin50", "bin200", "ray20", "ray2")}
+h = lambda k: m[k]["layer_height"]
+assert h("cell50")["std"] > 1e-6 and h("cell200")["std"] < 1e-12, (h("cell50"), h("cell200"))
+assert m["bin50"]["packing_fraction"]["std"] > 2 * m["bin200"]["packing_fraction"]["std"] > 0, (m["bin50"], m["bin200"])
+assert h("ray20")["mean"] < h("ray2")["mean"] - 1e-6, (h("ray20"), h("ray2"))
+PY
+for bad in "--profile-cell 0" "--bin-size -1e-4" "--ray-spacing abc" "--profile-cell 1"; do
+  set -- $bad
+  if err=$("$recoat" analyze "$tmp/holed.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 "$1" "$2" -o "$tmp/bad" 2>&1); then
+    echo "analyze accepted $bad"; exit 1
+  fi
+  case "$err" in *"$1 = $2"*"allowed: a length in metres"*) ;; *) echo "analyze $bad: unclear error: $err"; exit 1 ;; esac
+done
 [ -z "$(find "$tmp/out" -name '.*.tmp')" ] || { echo "temporary files left behind"; exit 1; }
 echo "runner CLI checks passed"
 # The custom kind end to end: a head-on collision rebounds at e_eff = 0.472 (model.md section 3).

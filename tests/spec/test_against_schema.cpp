@@ -44,7 +44,7 @@ bool ignored_by_first_settle(const std::string& path) {
 json small_spec() {
   return json::parse(R"({
     "powder": {"particles": 300, "seed": 3},
-    "bed": {"length": 0.6e-3, "reservoir_length": 0.5e-3, "width": 0.2e-3, "nominal_thickness": 100e-6,
+    "bed": {"length": 0.5e-3, "reservoir_length": 0.5e-3, "width": 0.2e-3, "nominal_thickness": 100e-6,
             "overflow_length": 0.3e-3},
     "numerics": {"threads": 1}
   })");
@@ -104,7 +104,7 @@ std::vector<json> candidates(const Leaf& leaf, const json& spec, const std::vect
     const auto i = static_cast<long long>(v);
     return {i + 1, i + 2, i > 0 ? i - 1 : i + 3};
   }
-  if (v == 0) return {1e-6, 1e-3, 0.1, 1.0, 2e-3};
+  if (v == 0) return {1e-6, 1e-3, 0.1, 1.0, 2e-3, 1e-4};  // 1e-4: a window end inside the small bed
   return {v * 1.1, v * 0.9, v * 2, v / 2, 0.1 * v + 1e-6};
 }
 
@@ -272,7 +272,9 @@ TEST(SpecPaths, EveryCrossFieldErrorNamesAFieldOfTheSchema) {
   };
   EXPECT_EQ(errors_of(R"({"bed": {"nominal_thickness": 5e-6}, "blade": {"gap": 0}})"), 1u);  // nothing fits
   EXPECT_EQ(errors_of(R"({"powder": {"size_distribution": {"min_diameter": 40e-6, "max_diameter": 30e-6}}})"), 1u);
-  EXPECT_EQ(errors_of(R"({"bed": {"width": 30e-6}})"), 1u);  // no grid row fits in the width
+  // No grid row fits in the width (with metrics cells that tile it, else those are named first).
+  EXPECT_EQ(errors_of(R"({"bed": {"width": 30e-6}, "metrics": {"profile_cell": 10e-6, "bin_size": 10e-6}})"), 1u);
+  EXPECT_EQ(errors_of(R"({"metrics": {"bin_size": 0.3e-3}})"), 1u);  // 1 mm wide: no whole number of bins
   // Every check of the engine's recoating validation at once.
   RecoatingSpec bad;
   for (double* v : {&bad.bed_length, &bad.bed_width, &bad.nominal_thickness, &bad.reservoir_length, &bad.wall_thickness,

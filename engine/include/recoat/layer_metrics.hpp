@@ -60,7 +60,12 @@ struct LayerMetrics {
   std::size_t particles_in_window = 0; // centres inside the window and below the floor + 2 t0
 };
 
-// The metrics for spheres at `centres` with `radii`.
+// Whether `length` holds a whole number of cells of size `cell` (to 1e-6 of a cell): the window
+// must, for the ray spacing, the profile cell and the bin size alike.
+bool divides_into_cells(double length, double cell);
+
+// The metrics for spheres at `centres` with `radii`. Throws std::invalid_argument for a window
+// that does not hold whole cells, or a profile cell smaller than the ray spacing.
 LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<double>& radii,
                            const LayerMetricsOptions& options);
 

@@ -13,12 +13,10 @@ namespace {
 // Number of cells of size `cell` in `length`; the window must hold a whole number of them.
 int cells(double length, double cell, const char* field) {
   if (!(cell > 0.0)) throw std::invalid_argument(std::string(field) + " must be > 0");
-  const double n = length / cell;
-  const long rounded = std::lround(n);
-  if (rounded < 1 || std::abs(n - rounded) > 1e-6 * std::max(1.0, n))
+  if (!divides_into_cells(length, cell))
     throw std::invalid_argument(std::string(field) + " = " + std::to_string(cell) +
                                 " m must divide the window size " + std::to_string(length) + " m");
-  return static_cast<int>(rounded);
+  return static_cast<int>(std::lround(length / cell));
 }
 
 // A cell index from a position in cells, clamped to [-1, n] before the conversion: a sphere far
@@ -40,6 +38,14 @@ Field2D make_field(const LayerWindow& w, int nx, int ny, double fill) {
 }
 
 }  // namespace
+
+bool divides_into_cells(double length, double cell) {
+  if (!(cell > 0.0) || !(length > 0.0)) return false;
+  const double n = length / cell;
+  if (!(n < 1e9)) return false;  // and not NaN
+  const long rounded = std::lround(n);
+  return rounded >= 1 && std::abs(n - rounded) <= 1e-6 * std::max(1.0, n);
+}
 
 double Field2D::mean() const {
   double s = 0;
@@ -64,6 +70,10 @@ LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<d
   const double lx = w.x1 - w.x0, ly = w.y1 - w.y0;
   const int rx = cells(lx, o.ray_spacing, "ray_spacing"), ry = cells(ly, o.ray_spacing, "ray_spacing");
   const int px = cells(lx, o.profile_cell, "profile_cell"), py = cells(ly, o.profile_cell, "profile_cell");
+  // Each profile cell takes the rays whose centres lie in it: a cell smaller than the ray
+  // spacing could hold none.
+  if (o.profile_cell < o.ray_spacing * (1 - 1e-9))
+    throw std::invalid_argument("profile_cell must be >= ray_spacing");
   const int bx = cells(lx, o.bin_size, "bin_size"), by = cells(ly, o.bin_size, "bin_size");
   if (w.periodic_y > 0 && ly > w.periodic_y + 1e-12) throw std::invalid_argument("window wider than the y period");
 
@@ -105,10 +115,13 @@ LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<d
     }
   }
   out.surface_profile = make_field(w, px, py, 0.0);
-  const int per_x = rx / px, per_y = ry / py;
+  // Ray i's centre (i + 1/2) ds lies in cell floor((i + 1/2) px / rx): whole rays per cell or not
+  // (a ray spacing of 20 um in cells of 50 um), every ray belongs to exactly one cell.
   for (int j = 0; j < ry; ++j)
     for (int i = 0; i < rx; ++i) {
-      double& cell = out.surface_profile.value[i / per_x + static_cast<std::size_t>(px) * (j / per_y)];
+      const int ci = std::min(px - 1, static_cast<int>((i + 0.5) * px / rx));
+      const int cj = std::min(py - 1, static_cast<int>((j + 0.5) * py / ry));
+      double& cell = out.surface_profile.value[ci + static_cast<std::size_t>(px) * cj];
       cell = std::max(cell, ray[i + static_cast<std::size_t>(rx) * j] - o.floor_z);
     }
   out.layer_height = out.surface_profile.mean();

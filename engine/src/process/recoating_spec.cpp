@@ -2,6 +2,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "recoat/layer_metrics.hpp"
+
 #include "recoat/recoating.hpp"
 
 namespace recoat {
@@ -18,6 +20,34 @@ ContactLaw paper_reference_law() {
 
 // Fields are named by their paths in the JSON spec (schemas/recoating-spec.schema.json), the
 // names a user wrote.
+// The layer metrics' resolution, checked before the run rather than by measure_layer at its end:
+// the window (default 0.2-0.8 of the bed, the bed's width) must hold whole rays, profile cells
+// and bins, and a profile cell at least one ray.
+static void validate_metrics(const RecoatingSpec& s, std::vector<FieldError>& e) {
+  auto text = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  const bool own_window = s.window_x1 > s.window_x0;
+  const double x0 = own_window ? s.window_x0 : 0.2 * s.bed_length, x1 = own_window ? s.window_x1 : 0.8 * s.bed_length;
+  if (own_window && x1 > s.bed_length * (1 + 1e-12)) {
+    e.push_back({"metrics.window.x1", text(x1), "<= bed.length (" + text(s.bed_length) + " m)"});
+    return;
+  }
+  const double lx = x1 - x0, ly = s.bed_width;
+  const std::string window = text(lx) + " m x " + text(ly) + " m";
+  const LayerMetricsOptions& m = s.metrics;
+  for (const auto& [field, cell] : {std::pair<const char*, double>{"metrics.ray_spacing", m.ray_spacing},
+                                    {"metrics.profile_cell", m.profile_cell},
+                                    {"metrics.bin_size", m.bin_size}})
+    if (!(cell > 0) || !divides_into_cells(lx, cell) || !divides_into_cells(ly, cell))
+      e.push_back({field, text(cell), "> 0 and dividing the metrics window (" + window + ") into whole cells"});
+  if (e.empty() && m.profile_cell < m.ray_spacing * (1 - 1e-9))
+    e.push_back({"metrics.profile_cell", text(m.profile_cell),
+                 ">= metrics.ray_spacing (" + text(m.ray_spacing) + " m): each profile cell holds at least one ray"});
+}
+
 std::vector<FieldError> validate(const RecoatingSpec& s) {
   std::vector<FieldError> e;
   auto text = [](double v) {
@@ -59,6 +89,7 @@ std::vector<FieldError> validate(const RecoatingSpec& s) {
     e.push_back({"bed.nominal_thickness", text(s.nominal_thickness),
                  ">= powder.size_distribution.min_diameter - blade.gap (" + text(d.min_diameter - s.blade_gap) +
                      "): otherwise no particle fits under the blade"});
+  if (e.empty()) validate_metrics(s, e);
   return e;
 }
 
