@@ -129,9 +129,9 @@ json parse_value(const std::string& text) {
 }
 
 // Numeric and boolean leaves of the metrics as "a.b" columns (arrays as "a.0.b").
-// Per-particle lists of the metrics document (where each lost particle went): a CSV keeps their
-// length, not one column per particle and coordinate.
-bool is_per_particle_list(const std::string& key) { return key == "lost_particles"; }
+// Lists of the metrics document a CSV keeps as their length: per-particle ones (where each lost
+// particle went), not one column per particle and coordinate, and the per-stage timings.
+bool is_per_particle_list(const std::string& key) { return key == "lost_particles" || key == "stages"; }
 
 void flatten(const json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
   if (j.is_object() || j.is_array()) {

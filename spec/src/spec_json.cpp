@@ -462,6 +462,16 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
               {"peak_relative_overlap", r.peak_overlap},
               {"settled_bed_reused", r.settled_bed_reused},
               {"version", RECOAT_VERSION}};
+  json stages = json::array();
+  for (const StageTiming& t : r.stage_timings)
+    stages.push_back({{"stage", t.stage},
+                      {"steps", t.steps},
+                      {"wall_time", t.wall_time},
+                      {"integrate", t.phases.integrate},
+                      {"neighbor_build", t.phases.neighbor_build},
+                      {"forces", t.phases.forces},
+                      {"checks", t.phases.checks}});
+  j["run"]["stages"] = stages;
   j["warnings"] = r.warnings;
   j["units"] = "SI (m, s, kg); packing fractions dimensionless";
   return j;

@@ -82,6 +82,14 @@ struct RecoatingStage {
 // Return false to cancel (the run then throws Cancelled).
 using RecoatingProgress = std::function<bool(const RecoatingStage&)>;
 
+// Where one stage's wall-clock time went (bench/README: the levers of speed).
+struct StageTiming {
+  std::string stage;
+  std::uint64_t steps = 0;
+  double wall_time = 0.0;  // [s]
+  PhaseTimes phases;       // of this stage; wall_time minus their sum is progress, snapshots, settle checks
+};
+
 struct RecoatingResult {
   LayerMetrics metrics;
   double reservoir_packing_fraction = 0.0;  // bulk, after the first settle
@@ -96,6 +104,7 @@ struct RecoatingResult {
   int threads = 0;            // OpenMP threads used
   bool settled_bed_reused = false;  // the first settle came from the SettledBedStore
   std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
+  std::vector<StageTiming> stage_timings;  // one per stage run here (a reused settle has none)
   ParticleSnapshot final_particles;
   std::vector<Wall> final_walls;  // where the piston and blade ended
   Domain domain;                  // the whole scene's

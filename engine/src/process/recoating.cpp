@@ -231,6 +231,7 @@ class RecoatingRun {
     out_.final_particles = snap;
     out_.final_walls = walls_now();
     out_.warnings = std::move(stages_.warnings);
+    out_.stage_timings = std::move(stages_.timings);
     out_.snapshots = std::move(stages_.snapshots);
     return std::move(out_);
   }

@@ -50,7 +50,20 @@ void StageRunner::timed_snapshots() {
   }
 }
 
+void StageRunner::begin() {
+  stage_start_ = std::chrono::steady_clock::now();
+  phases_at_start_ = sim_->phase_times();
+}
+
 void StageRunner::finish(double steps) {
+  const PhaseTimes now = sim_->phase_times();
+  PhaseTimes p;
+  p.integrate = now.integrate - phases_at_start_.integrate;
+  p.neighbor_build = now.neighbor_build - phases_at_start_.neighbor_build;
+  p.forces = now.forces - phases_at_start_.forces;
+  p.checks = now.checks - phases_at_start_.checks;
+  timings.push_back({stage_name_, static_cast<std::uint64_t>(steps),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count(), p});
   done_before_ += steps;
   expected_[stage_] = steps;
   ++stage_;
@@ -58,6 +71,7 @@ void StageRunner::finish(double steps) {
 
 void StageRunner::settle(const char* name, double speed, double max_time, double density) {
   stage_name_ = name;
+  begin();
   const std::uint64_t at_start = sim_->steps_done();
   const auto limit = static_cast<std::uint64_t>(max_time / sim_->time_step());
   const double start = std::max(rms_speed(*sim_, density), 10 * speed);
@@ -83,6 +97,7 @@ void StageRunner::settle(const char* name, double speed, double max_time, double
 
 void StageRunner::move_wall(const char* name, std::size_t wall, const Vec3& velocity, double distance, bool midway) {
   stage_name_ = name;
+  begin();
   const std::uint64_t at_start = sim_->steps_done();
   sim_->set_wall_velocity(wall, velocity);
   const auto steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * sim_->time_step())));

@@ -2,6 +2,7 @@
 // Runs the stages of a process on a Simulation: settles and wall moves, with progress by time
 // steps over all stages, cancellation, and snapshots at stage ends, at a simulated-time interval
 // and midway through a move. The recoating and packing runs are sequences of its calls.
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -55,8 +56,10 @@ class StageRunner {
 
   std::vector<std::string> warnings;
   std::vector<Snapshot> snapshots;
+  std::vector<StageTiming> timings;
 
  private:
+  void begin();
   void report(const char* name, double fraction);
   void timed_snapshots();
   void snapshot(const std::string& label);
@@ -72,6 +75,8 @@ class StageRunner {
   std::string stage_name_ = "settle";
   double next_snapshot_ = 0;
   double done_before_ = 0;  // steps of the finished stages
+  std::chrono::steady_clock::time_point stage_start_;
+  PhaseTimes phases_at_start_;
 };
 
 }  // namespace recoat::process
