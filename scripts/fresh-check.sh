@@ -278,6 +278,9 @@ in_root() {
     mount --bind "$r" "$r"  # / a mount point, as on a machine: unshare --propagation needs one
     mount -t proc proc "$r/proc"
     mount -t sysfs sysfs "$r/sys"
+    # The host cgroup hierarchy, mounted as on a booted machine: slurmd (in the tests of the
+    # Slurm executor) does not start without one, even with proctrack/linuxproc.
+    if mountpoint -q /sys/fs/cgroup; then mount --rbind /sys/fs/cgroup "$r/sys/fs/cgroup"; fi
     mount --bind /dev "$r/dev"
     mount -t devpts -o newinstance,ptmxmode=0666 devpts "$r/dev/pts"
     mount -t tmpfs tmpfs "$r/dev/shm"

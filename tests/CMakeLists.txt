@@ -117,3 +117,8 @@ foreach(case same_as_local sweep cancel restart failures refused)
   set_tests_properties(slurm.${case} PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm
                        ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endforeach()
+
+# The study driver (studies/meier2019/study.py) on the tiny spec: sweep, save as runs land, resume.
+add_test(NAME studies.driver COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/studies/test_study_driver.sh
+         ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(studies.driver PROPERTIES LABELS studies TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")

@@ -28,11 +28,13 @@ const char* kUsage =
     "  metrics ID                                         the metrics document\n"
     "  fetch ID -o DIR                                    download the result files, check SHA-256\n"
     "  cancel ID                                          cancel a queued/running job, delete a finished one\n"
-    "  sweep SPEC.json --vary FIELD=v1,v2,... [--vary ...] [-o FILE.csv] [--key-prefix P]\n"
+    "  sweep SPEC.json --vary FIELD=v1,v2,... [--vary ...] [-o FILE.csv] [--key-prefix P] [--resume]\n"
     "        submit every combination (FIELD is a JSON path such as contact.surface_energy),\n"
     "        wait, and write one CSV row of metrics per job (stdout without -o). Each job's\n"
     "        idempotency key is its canonical spec's SHA-256 (P + the combination's number with\n"
-    "        --key-prefix), so the same sweep run again reuses every job that did not fail\n"
+    "        --key-prefix), so the same sweep run again reuses every job that did not fail;\n"
+    "        --resume keeps the succeeded rows of FILE.csv as they are (by spec_sha256, the\n"
+    "        canonical spec's hash), so a sweep resumes from its CSV on any server\n"
     "Server from --server or RECOAT_SERVER (default http://127.0.0.1:8080), token from --token or\n"
     "RECOAT_TOKEN. Exit codes: 0 ok, 1 other error, 2 usage or spec refused (4xx), 3 job failed,\n"
     "4 job cancelled, 5 no such job, 6 server unreachable or 5xx, 7 checksum mismatch, 8 queue full.\n";
@@ -154,8 +156,54 @@ std::string csv_cell(std::string s) {
   return q + "\"";
 }
 
+// A CSV as csv_cell writes it (quoted cells may hold commas, quotes and newlines): rows of cells.
+std::vector<std::vector<std::string>> read_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows(1);
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (quoted) {
+      if (ch == '"' && i + 1 < text.size() && text[i + 1] == '"') cell += '"', ++i;
+      else if (ch == '"') quoted = false;
+      else cell += ch;
+    } else if (ch == '"') {
+      quoted = true;
+    } else if (ch == ',') {
+      rows.back().push_back(cell), cell.clear();
+    } else if (ch == '\n') {
+      rows.back().push_back(cell), cell.clear();
+      rows.emplace_back();
+    } else {
+      cell += ch;
+    }
+  }
+  if (!cell.empty() || !rows.back().empty()) rows.back().push_back(cell);
+  if (rows.back().empty()) rows.pop_back();
+  return rows;
+}
+
+// --resume: the succeeded rows of an earlier CSV of this sweep, by their spec's SHA-256.
+std::map<std::string, std::map<std::string, std::string>> succeeded_rows(const std::string& path) {
+  std::map<std::string, std::map<std::string, std::string>> by_hash;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return by_hash;  // nothing to resume from: the first run
+  std::ostringstream text;
+  text << in.rdbuf();
+  const auto rows = read_csv(text.str());
+  if (rows.empty()) return by_hash;
+  const auto& header = rows[0];
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    std::map<std::string, std::string> row;
+    for (std::size_t k = 0; k < header.size() && k < rows[r].size(); ++k) row[header[k]] = rows[r][k];
+    if (row["state"] == "succeeded" && !row["spec_sha256"].empty()) by_hash[row["spec_sha256"]] = row;
+  }
+  return by_hash;
+}
+
 int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>& a) {
   std::string spec_path, out, prefix;
+  bool resume = false;
   std::vector<std::pair<std::string, std::vector<json>>> vary;
   for (std::size_t i = 1; i < a.size(); ++i) {
     if (a[i] == "--vary" && i + 1 < a.size()) {
@@ -170,10 +218,14 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
       vary.push_back({v.substr(0, eq), values});
     } else if (a[i] == "-o" && i + 1 < a.size()) out = a[++i];
     else if (a[i] == "--key-prefix" && i + 1 < a.size()) prefix = a[++i];
+    else if (a[i] == "--resume") resume = true;
     else if (spec_path.empty() && a[i][0] != '-') spec_path = a[i];
     else throw ClientError(usage, 0, std::string("sweep: unexpected ") + a[i]);
   }
   if (spec_path.empty() || vary.empty()) throw ClientError(usage, 0, "sweep needs SPEC.json and at least one --vary");
+  if (resume && out.empty()) throw ClientError(usage, 0, "sweep --resume needs -o FILE.csv (the CSV it resumes from)");
+  // Rows an earlier run of this sweep finished (on this server or another): kept, not run again.
+  const auto resumed = resume ? succeeded_rows(out) : std::map<std::string, std::map<std::string, std::string>>{};
   const json base = json::parse(read_file(spec_path), nullptr, false);
   if (!base.is_object()) throw ClientError(usage, 0, spec_path + " is not a JSON object");
 
@@ -188,16 +240,25 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
       }
     combos = next;
   }
-  std::vector<std::string> ids;
+  std::vector<std::string> ids, hashes;
+  std::vector<const std::map<std::string, std::string>*> kept;  // per combination: its resumed row, or none
   for (std::size_t n = 0; n < combos.size(); ++n) {
     json spec = base;
     for (std::size_t f = 0; f < vary.size(); ++f) set_path(spec, vary[f].first, vary[f].second[combos[n][f]]);
+    hashes.push_back(recoat::sha256_hex(spec.dump()));
+    if (const auto it = resumed.find(hashes.back()); it != resumed.end()) {
+      kept.push_back(&it->second);
+      ids.push_back(it->second.at("job"));
+      std::fprintf(stderr, "kept %zu/%zu: %s (succeeded in %s)\n", n + 1, combos.size(), ids.back().c_str(), out.c_str());
+      continue;
+    }
+    kept.push_back(nullptr);
     // Retries on a full queue; the key makes a retried or repeated submission the same job. By
     // default it is the canonical spec's hash (dump() sorts keys), so a sweep run again (after a
     // crash, or to rebuild its CSV) reuses its finished jobs; one that failed or was cancelled is
     // submitted anew under the next "-retry-K" key, so a re-run retries exactly those.
     const std::string text = spec.dump();
-    const std::string key0 = prefix.empty() ? "spec-" + recoat::sha256_hex(text) : prefix + std::to_string(n);
+    const std::string key0 = prefix.empty() ? "spec-" + hashes.back() : prefix + std::to_string(n);
     json job;
     bool reused = false;
     for (int retry = 0;; ++retry) {
@@ -218,7 +279,8 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
     done = 0;
     std::size_t running = 0;
     for (std::size_t n = 0; n < ids.size(); ++n) {
-      if (final[n].is_null() || !finished(final[n])) final[n] = c.job(ids[n]);
+      if (kept[n]) final[n] = {{"state", "succeeded"}, {"error", nullptr}};
+      else if (final[n].is_null() || !finished(final[n])) final[n] = c.job(ids[n]);
       done += finished(final[n]);
       running += final[n]["state"] == "running";
     }
@@ -231,15 +293,23 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
   std::vector<std::map<std::string, std::string>> rows(ids.size());
   std::set<std::string> columns;
   int rc = ok;
+  std::set<std::string> fixed = {"job", "state", "error", "spec_sha256"};
+  for (const auto& [field, values] : vary) fixed.insert(field);
   for (std::size_t n = 0; n < ids.size(); ++n) {
-    if (final[n]["state"] == "succeeded") flatten(c.metrics(ids[n]), "", rows[n]);
-    else rc = exit_for_state(final[n]["state"]);
+    if (kept[n]) {
+      for (const auto& [k, v] : *kept[n])
+        if (!fixed.count(k)) rows[n][k] = v;
+    } else if (final[n]["state"] == "succeeded") {
+      flatten(c.metrics(ids[n]), "", rows[n]);
+    } else {
+      rc = exit_for_state(final[n]["state"]);
+    }
     for (const auto& [k, v] : rows[n]) columns.insert(k);
   }
   std::ostringstream csv;
   csv << "job";
   for (const auto& [field, values] : vary) csv << ',' << csv_cell(field);
-  csv << ",state";
+  csv << ",state,spec_sha256";
   for (const auto& k : columns) csv << ',' << csv_cell(k);
   csv << ",error\n";
   for (std::size_t n = 0; n < ids.size(); ++n) {
@@ -248,8 +318,8 @@ int cmd_sweep(ServiceClient& c, const Options& o, const std::vector<std::string>
       const json& v = vary[f].second[combos[n][f]];
       csv << ',' << csv_cell(v.is_string() ? v.get<std::string>() : v.dump());
     }
-    csv << ',' << final[n]["state"].get<std::string>();
-    for (const auto& k : columns) csv << ',' << (rows[n].count(k) ? rows[n][k] : "");
+    csv << ',' << final[n]["state"].get<std::string>() << ',' << hashes[n];
+    for (const auto& k : columns) csv << ',' << csv_cell(rows[n].count(k) ? rows[n][k] : "");
     csv << ',' << csv_cell(final[n]["error"].is_string() ? final[n]["error"].get<std::string>() : "") << '\n';
   }
   if (out.empty()) {

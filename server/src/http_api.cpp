@@ -318,6 +318,10 @@ void HttpApi::routes() {
   add("GET", R"(/v1/jobs/([0-9a-f]{16})/metrics)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
     res.set_content(json::parse(finished_job(req.matches[1].str()).metrics).dump(2) + "\n", kJson);
   }));
+  // The spec as it was submitted (any state): what a study keeps beside a run's metrics.
+  add("GET", R"(/v1/jobs/([0-9a-f]{16})/spec)", guarded([job_or_404](const httplib::Request& req, httplib::Response& res) {
+    res.set_content(job_or_404(req.matches[1].str()).spec, kJson);
+  }));
   add("GET", R"(/v1/jobs/([0-9a-f]{16})/files)", guarded([finished_job](const httplib::Request& req, httplib::Response& res) {
     const JobRecord job = finished_job(req.matches[1].str());
     json files = json::parse(job.files);

@@ -177,9 +177,18 @@ class SlurmCluster:
                 return
             for name, p in self.procs.items():
                 if p.poll() is not None:
-                    raise RuntimeError(f"{name} exited with {p.returncode}; logs in {self.dir}")
+                    raise RuntimeError(f"{name} exited with {p.returncode}; its log ends:\n{self.log_tail(name)}")
             time.sleep(0.2)
-        raise RuntimeError(f"{what} not ready after {timeout} s; logs in {self.dir}")
+        raise RuntimeError(f"{what} not ready after {timeout} s; the logs end:\n" +
+                           "\n".join(f"{n}: {self.log_tail(n)}" for n in ("slurmctld", "slurmd")))
+
+    def log_tail(self, name, lines=15):
+        """The end of a daemon's log (the folder goes with stop(), so failures quote it)."""
+        path = self.path("munge", "munged.log") if name == "munged" else self.path("log", f"{name}.log")
+        try:
+            return "".join(open(path).readlines()[-lines:])
+        except OSError:
+            return "(no log)"
 
     def stop(self):
         # Every job of this private cluster is the test's: cancel them and let the node kill the runs.

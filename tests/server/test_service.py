@@ -51,6 +51,11 @@ def submit(server, spec, headers=None, expect=201):
     return job
 
 
+def kept_lines(r):
+    """Rows a `sweep --resume` kept from its CSV (its 'kept N/M: ...' lines)."""
+    return sum(line.startswith("kept ") for line in r.stderr.splitlines())
+
+
 def sha256(data):
     return hashlib.sha256(data).hexdigest()
 
@@ -378,6 +383,8 @@ def test_api():
         job = s.wait(submit(s, tiny())["id"])
         assert job["state"] == "succeeded"
         jid = job["id"]
+        status, _, spec_back = s.json("GET", f"/v1/jobs/{jid}/spec")  # the submitted document, verbatim
+        assert status == 200 and spec_back == tiny(), spec_back
         # Every documented path answers (an unknown job: 404 from the route, not a missing route).
         for path, ops in doc["paths"].items():
             concrete = path.replace("{id}", jid).replace("{name}", "metrics.json").replace(
@@ -442,6 +449,34 @@ def test_api():
         rows_again = list(csv.DictReader(open(again)))
         assert rows_again[0]["job"] == rows[0]["job"] and rows_again[1]["job"] != rows[1]["job"], (rows, rows_again)
         assert rows_again[1]["packing_fraction.mean"] == rows[1]["packing_fraction.mean"]  # deterministic
+        assert all(len(row["spec_sha256"]) == 64 for row in rows_again), rows_again
+    finally:
+        s.stop()
+    # --resume on another server (a new machine): the CSV's succeeded rows are kept as they are
+    # and never submitted; a row that is not succeeded (here edited to failed) runs again.
+    other = Server(SERVER, args=["--job-threads", "1"])
+    try:
+        kept = os.path.join(other.data, "kept.csv")
+        text = open(again).read()
+        open(kept, "w").write(text)
+        r = client(other, "sweep", spec, "--vary", "blade.speed=0.02,0.04", "--vary", "powder.seed=3", "-o", kept, "--resume")
+        assert r.returncode == 0 and kept_lines(r) == 2, r
+        assert other.json("GET", "/v1/jobs")[2]["jobs"] == []  # nothing reached this server
+        assert list(csv.DictReader(open(kept))) == rows_again
+        lines = text.splitlines()
+        lines[2] = lines[2].replace(",succeeded,", ",failed,", 1)
+        open(kept, "w").write("\n".join(lines) + "\n")
+        r = client(other, "sweep", spec, "--vary", "blade.speed=0.02,0.04", "--vary", "powder.seed=3", "-o", kept, "--resume")
+        assert r.returncode == 0 and kept_lines(r) == 1, r
+        redone = list(csv.DictReader(open(kept)))
+        assert [j["id"] for j in other.json("GET", "/v1/jobs")[2]["jobs"]] == [redone[1]["job"]], redone
+        assert redone[1]["packing_fraction.mean"] == rows_again[1]["packing_fraction.mean"]  # the same run again
+        r = client(other, "sweep", spec, "--vary", "blade.speed=0.02", "-o", os.path.join(other.data, "x.csv"), "--resume")
+        assert r.returncode == 0, r  # no earlier CSV: a plain sweep
+    finally:
+        other.stop()
+    s = Server(SERVER, data=s.data, args=["--job-threads", "1"])
+    try:
         beds = os.listdir(os.path.join(s.data, "settled-beds"))
         assert len(beds) == 1 and beds[0].endswith(".bed"), beds
         r = client(s, "--json", "submit", spec, "--wait")

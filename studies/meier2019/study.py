@@ -1,0 +1,241 @@
+#!/usr/bin/env python3
+"""The paper's study (Meier et al. 2019, section 3) through the product: one `recoat-client sweep`
+per figure against a recoat-server, resumable on any machine from what is committed here.
+
+    python3 studies/meier2019/study.py run [--server URL] [--only NAME,...] [--tier 1|2|all]
+    python3 studies/meier2019/study.py list          # the sweeps and how many of their runs are done
+
+`run` starts a local recoat-server (build/server/recoat-server, data in studies/meier2019/.data,
+one job at a time on both cores) unless --server names one (a Slurm-backed server fans the
+sweeps out over a cluster). For each sweep it writes results/SWEEP.csv from the runs already in
+results/runs/ and calls `recoat-client sweep ... -o results/SWEEP.csv --resume`, so finished runs
+are kept and only missing ones are submitted. While a sweep runs, every job that succeeds is
+saved at once as results/runs/SPEC_SHA256/ (metrics.json, spec.json, job.json and the final
+particles as id,x,y,z,r in particles.csv.gz, for re-measuring without simulating): commit that
+folder as runs land, and a later session resumes where this one stopped.
+"""
+import argparse
+import gzip
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+RESULTS = os.path.join(HERE, "results")  # --results moves it (the tests run a tiny study elsewhere)
+RUNS = os.path.join(RESULTS, "runs")
+GAMMA0 = 1e-4  # [J/m^2]
+GAMMAS = [0.0, 0.25 * GAMMA0, GAMMA0, 4 * GAMMA0]
+REFERENCE = os.path.join(ROOT, "examples", "paper-reference.json")
+
+
+def gammas(values):
+    return ",".join(repr(g) for g in values)
+
+
+# name, tier, base spec changes (on examples/paper-reference.json), --vary arguments
+SWEEPS = [
+    ("reference", 1, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
+    ("friction-1.5x", 2, {"contact.friction": 0.6}, [("contact.surface_energy", gammas(GAMMAS))]),
+    ("restitution-1.5x", 2, {"contact.restitution": 0.6}, [("contact.surface_energy", gammas(GAMMAS))]),
+    # k_N x 4 of the paper's stiffness rule (0.05 N/m up to gamma_0, 0.2 N/m at 4 gamma_0).
+    ("stiffness-4x", 2, {"contact.stiffness": 0.2}, [("contact.surface_energy", gammas(GAMMAS[:3]))]),
+    ("stiffness-4x-4g0", 2, {"contact.stiffness": 0.8, "contact.surface_energy": 4 * GAMMA0}, [("powder.seed", "1")]),
+    ("layer-thickness", 2, {}, [("bed.nominal_thickness", "5e-05,0.0001,0.0002"), ("contact.surface_energy", gammas(GAMMAS))]),
+    ("blade-speed-10x", 2, {"blade.speed": 0.1}, [("contact.surface_energy", gammas(GAMMAS)), ("contact.friction", "0.4,0.8")]),
+    ("blade-no-adhesion", 2, {"blade.surface_energy": 0.0}, [("contact.surface_energy", gammas(GAMMAS))]),
+] + [
+    # gamma_B = 0; gamma_W in {gamma/2, gamma/4, 0} x mu_W in {mu, 2 mu}, per gamma (gamma_W follows it).
+    (f"substrate-{label}", 2, {"blade.surface_energy": 0.0, "contact.surface_energy": g},
+     [("substrate.surface_energy", gammas(sorted({g / 2, g / 4, 0.0}, reverse=True))), ("substrate.friction", "0.4,0.8")])
+    for label, g in (("0", 0.0), ("0.25g0", 0.25 * GAMMA0), ("g0", GAMMA0), ("4g0", 4 * GAMMA0))
+]
+
+
+def flatten(j, prefix, out):
+    """The CSV columns of a metrics document, as recoat-client sweep names them."""
+    if isinstance(j, dict):
+        for k, v in j.items():
+            path = f"{prefix}.{k}" if prefix else k
+            if isinstance(v, list) and k in ("lost_particles", "stages"):
+                out[path + ".count"] = str(len(v))
+            else:
+                flatten(v, path, out)
+    elif isinstance(j, list):
+        for i, v in enumerate(j):
+            flatten(v, f"{prefix}.{i}" if prefix else str(i), out)
+    elif isinstance(j, bool):
+        out[prefix] = "true" if j else "false"
+    elif isinstance(j, (int, float)):
+        out[prefix] = repr(j)
+
+
+def csv_cell(s):
+    s = str(s)
+    return s if not any(c in s for c in ',"\n') else '"' + s.replace('"', '""') + '"'
+
+
+def seed_csv(path, vary):
+    """results/SWEEP.csv from the runs kept in results/runs/ (recoat-client keeps the rows whose
+    spec_sha256 is one of this sweep's combinations and ignores the others)."""
+    rows = []
+    for sha in sorted(os.listdir(RUNS)) if os.path.isdir(RUNS) else []:
+        folder = os.path.join(RUNS, sha)
+        if not os.path.exists(os.path.join(folder, "metrics.json")):
+            continue
+        job = json.load(open(os.path.join(folder, "job.json")))
+        spec = json.load(open(os.path.join(folder, "spec.json")))
+        row = {"job": job["id"], "state": "succeeded", "spec_sha256": sha}
+        for field, _ in vary:
+            node = spec
+            for k in field.split("."):
+                node = node.get(k, {}) if isinstance(node, dict) else {}
+            row[field] = json.dumps(node) if node != {} else ""
+        flatten(json.load(open(os.path.join(folder, "metrics.json"))), "", row)
+        rows.append(row)
+    columns = ["job"] + [f for f, _ in vary] + ["state", "spec_sha256"]
+    extra = sorted({k for r in rows for k in r} - set(columns))
+    with open(path, "w") as f:
+        f.write(",".join(csv_cell(c) for c in columns + extra + ["error"]) + "\n")
+        for r in rows:
+            f.write(",".join(csv_cell(r.get(c, "")) for c in columns + extra + [""]) + "\n")
+
+
+class Server:
+    def __init__(self, url):
+        self.url = url.rstrip("/")
+
+    def get(self, path, raw=False):
+        with urllib.request.urlopen(self.url + path, timeout=60) as r:
+            data = r.read()
+        return data if raw else json.loads(data)
+
+
+def save_run(server, job):
+    """results/runs/SHA/: what a succeeded job leaves for the study, written as it lands."""
+    folder = os.path.join(RUNS, job["spec_hash"])
+    if os.path.exists(os.path.join(folder, "metrics.json")):
+        return False
+    os.makedirs(folder, exist_ok=True)
+    particles = server.get(f"/v1/jobs/{job['id']}/files/particles.csv", raw=True).decode().splitlines()
+    header = particles[0].split(",")
+    cols = [header.index(c) for c in ("id", "x", "y", "z", "r")]
+    with gzip.open(os.path.join(folder, "particles.csv.gz"), "wt") as out:
+        out.write("id,x,y,z,r\n")
+        for line in particles[1:]:
+            v = line.split(",")
+            out.write(",".join(v[c] for c in cols) + "\n")
+    record = server.get(f"/v1/jobs/{job['id']}")
+    with open(os.path.join(folder, "job.json"), "w") as f:
+        json.dump({k: record.get(k) for k in ("id", "name", "created", "started", "finished", "wall_time", "attempts",
+                                               "slurm_job_id", "summary", "spec_hash")}, f, indent=2)
+    with open(os.path.join(folder, "spec.json"), "wb") as f:
+        f.write(server.get(f"/v1/jobs/{job['id']}/spec", raw=True))
+    metrics = server.get(f"/v1/jobs/{job['id']}/metrics")
+    with open(os.path.join(folder, "metrics.json.part"), "w") as f:
+        json.dump(metrics, f, indent=2)
+    os.rename(os.path.join(folder, "metrics.json.part"), os.path.join(folder, "metrics.json"))  # last: marks it done
+    return True
+
+
+def collect(server, stop):
+    """Saves every succeeded job of the server as it lands, until `stop` is set (then once more)."""
+    while True:
+        last = stop.is_set()
+        token = ""
+        while True:
+            page = server.get(f"/v1/jobs?state=succeeded&limit=200" + (f"&page_token={token}" if token else ""))
+            for job in page["jobs"]:
+                try:
+                    if save_run(server, job):
+                        print(f"study: saved {job['name']} -> results/runs/{job['spec_hash'][:12]}...", flush=True)
+                except Exception as e:  # a job deleted meanwhile, a server restart: the next pass retries
+                    print(f"study: could not save job {job['id']} yet: {e}", flush=True)
+            token = page.get("next_page_token") or ""
+            if not token:
+                break
+        if last:
+            return
+        stop.wait(15)
+
+
+def main():
+    global RESULTS, RUNS
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("command", choices=["run", "list"])
+    ap.add_argument("--server", default="")
+    ap.add_argument("--only", default="")
+    ap.add_argument("--tier", default="all", choices=["1", "2", "all"])
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--base", default=REFERENCE, help="the spec every sweep changes (default: the paper's reference)")
+    ap.add_argument("--results", default=os.path.join(HERE, "results"))
+    ap.add_argument("--data", default=os.path.join(HERE, ".data"), help="the local server's data folder")
+    a = ap.parse_args()
+    RESULTS, RUNS = a.results, os.path.join(a.results, "runs")
+    sweeps = [s for s in SWEEPS if (a.tier == "all" or str(s[1]) == a.tier) and (not a.only or s[0] in a.only.split(","))]
+    os.makedirs(RUNS, exist_ok=True)
+    if a.command == "list":
+        for name, tier, changes, vary in sweeps:
+            n = 1
+            for _, values in vary:
+                n *= len(values.split(","))
+            print(f"tier {tier}  {name:28s} {n:3d} runs  changes {changes}  vary {[f for f, _ in vary]}")
+        return
+    proc = None
+    url = a.server
+    if not url:
+        data = a.data
+        os.makedirs(data, exist_ok=True)
+        port_file = os.path.join(data, "port")
+        if os.path.exists(port_file):
+            os.remove(port_file)
+        proc = subprocess.Popen([os.path.join(a.build, "server", "recoat-server"), "--port", "0", "--port-file", port_file,
+                                 "--data", data, "--workers", "1", "--max-particle-steps", "1e12"],
+                                stdout=open(os.path.join(data, "server.log"), "a"), stderr=subprocess.STDOUT)
+        for _ in range(200):
+            if os.path.exists(port_file):
+                break
+            time.sleep(0.05)
+        url = f"http://127.0.0.1:{int(open(port_file).read())}"
+    server = Server(url)
+    stop = threading.Event()
+    collector = threading.Thread(target=collect, args=(server, stop), daemon=True)
+    collector.start()
+    rc = 0
+    try:
+        for name, tier, changes, vary in sweeps:
+            base = json.load(open(a.base))
+            base["name"] = f"meier2019-{name}"
+            base.pop("description", None)
+            for path, value in changes.items():
+                node = base
+                keys = path.split(".")
+                for k in keys[:-1]:
+                    node = node.setdefault(k, {})
+                node[keys[-1]] = value
+            spec_path = os.path.join(RESULTS, f"{name}.spec.json")
+            with open(spec_path, "w") as f:
+                json.dump(base, f, indent=2)
+            table = os.path.join(RESULTS, f"{name}.csv")
+            seed_csv(table, vary)
+            args = [os.path.join(a.build, "client", "recoat-client"), "--server", url, "sweep", spec_path]
+            for field, values in vary:
+                args += ["--vary", f"{field}={values}"]
+            print(f"study: sweep {name}", flush=True)
+            r = subprocess.run(args + ["-o", table, "--resume"])
+            rc = rc or r.returncode
+    finally:
+        stop.set()
+        collector.join()
+        if proc:
+            proc.terminate()
+            proc.wait(60)
+    sys.exit(rc)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# studies/meier2019/study.py end to end on the tiny spec: the tier-1 sweep (4 surface energies x
+# 3 seeds) through a real recoat-server and recoat-client sweep; every run saved with its
+# particles as it lands; then, as on a new machine (no server data), the same command submits
+# nothing and rebuilds the same table from the committed runs alone.
+set -euo pipefail
+build=$1 root=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+study=(/usr/bin/python3 "$root/studies/meier2019/study.py" run --build "$build" --base "$root/tests/server/tiny.json"
+       --results "$tmp/results" --only reference)
+"${study[@]}" --data "$tmp/data1" > "$tmp/first.log" 2>&1 || { cat "$tmp/first.log"; exit 1; }
+/usr/bin/python3 - "$tmp/results" <<'PY'
+import csv, gzip, json, os, sys
+res = sys.argv[1]
+rows = list(csv.DictReader(open(os.path.join(res, "reference.csv"))))
+assert len(rows) == 12 and all(r["state"] == "succeeded" for r in rows), rows
+runs = sorted(os.listdir(os.path.join(res, "runs")))
+assert sorted(r["spec_sha256"] for r in rows) == runs, (runs, [r["spec_sha256"] for r in rows])
+for sha in runs:
+    d = os.path.join(res, "runs", sha)
+    m = json.load(open(os.path.join(d, "metrics.json")))
+    spec = json.load(open(os.path.join(d, "spec.json")))
+    lines = gzip.open(os.path.join(d, "particles.csv.gz"), "rt").read().splitlines()
+    # particles.csv holds the bed (the overflow pit left out): every particle of the layer is there.
+    assert lines[0] == "id,x,y,z,r" and m["particles"]["in_layer"] <= len(lines) - 1 <= m["particles"]["total"], (sha, len(lines), m["particles"])
+    row = next(r for r in rows if r["spec_sha256"] == sha)
+    assert float(row["contact.surface_energy"]) == spec["contact"]["surface_energy"], (row, spec)
+    assert float(row["packing_fraction.mean"]) == m["packing_fraction"]["mean"]
+print("first run: 12 runs saved")
+PY
+cp "$tmp/results/reference.csv" "$tmp/first.csv"
+rm -rf "$tmp/data1"  # a new machine: the server knows no job
+"${study[@]}" --data "$tmp/data2" > "$tmp/second.log" 2>&1 || { cat "$tmp/second.log"; exit 1; }
+[ "$(grep -c '^kept ' "$tmp/second.log")" = 12 ] || { cat "$tmp/second.log"; echo "not every run was kept"; exit 1; }
+if grep -q '"to":"queued"' "$tmp/data2/server.log"; then echo "the resumed study submitted a job"; exit 1; fi
+/usr/bin/python3 - "$tmp/first.csv" "$tmp/results/reference.csv" <<'PY'
+import csv, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+key = lambda r: r["spec_sha256"]
+for x, y in zip(sorted(a, key=key), sorted(b, key=key)):
+    for k in ("spec_sha256", "state", "packing_fraction.mean", "layer_height.mean", "contact.surface_energy", "powder.seed"):
+        assert float(x[k]) == float(y[k]) if k not in ("spec_sha256", "state") else x[k] == y[k], (k, x[k], y[k])
+print("second run: nothing submitted, the same table")
+PY
+echo "study driver checks passed"
