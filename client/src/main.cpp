@@ -171,6 +171,8 @@ std::vector<std::vector<std::string>> read_csv(const std::string& text) {
       quoted = true;
     } else if (ch == ',') {
       rows.back().push_back(cell), cell.clear();
+    } else if (ch == '\r' && i + 1 < text.size() && text[i + 1] == '\n') {
+      continue;  // a CSV saved with CRLF line ends
     } else if (ch == '\n') {
       rows.back().push_back(cell), cell.clear();
       rows.emplace_back();

@@ -248,6 +248,13 @@ JobService::Removal JobService::cancel_or_delete(const std::string& id) {
     log_event("job", {{"job", id}, {"cancel_requested", true}});
     return Removal::cancel_requested;
   }
+  if (reattach_.count(id)) {
+    // Its run goes on in the executor (Slurm) and no worker follows it yet: the worker that takes
+    // it cancels it there (scancel), then the job turns `cancelled`.
+    cancel_on_pickup_.insert(id);
+    log_event("job", {{"job", id}, {"cancel_requested", true}, {"on_pickup", true}});
+    return Removal::cancel_requested;
+  }
   if (job->state == JobState::queued) {
     queue_.erase(std::remove(queue_.begin(), queue_.end(), id), queue_.end());
     job->finished = utc_now_iso8601();
@@ -296,6 +303,7 @@ void JobService::worker_loop() {
       queue_.pop_front();
       reattach = reattach_.erase(id) > 0;
       running_[id] = std::make_shared<Running>();
+      if (cancel_on_pickup_.erase(id)) running_[id]->cancel = true;  // DELETEd while it waited here
     }
     try {
       auto job = store_.get(id);
@@ -307,11 +315,18 @@ void JobService::worker_loop() {
       log_event("error", {{"job", id}, {"where", "worker"}, {"what", e.what()}});
     }
     std::lock_guard lock(mutex_);
+    const bool again = running_.at(id)->requeue;
     running_.erase(id);
+    if (again && !stopping_) {  // stopping: the next start queues it from the store
+      queue_.push_back(id);
+      wake_.notify_one();
+    }
   }
 }
 
-void JobService::requeue(JobRecord& job, const std::string& why) {
+// Back to `queued` (or failed after max_attempts); true: the worker queues it again once it has
+// let go of the job (worker_loop), so no second worker can take it while this one holds it.
+bool JobService::requeue(JobRecord& job, const std::string& why) {
   job.progress = 0;
   job.stage.clear();
   job.executor_ref.clear();
@@ -319,13 +334,10 @@ void JobService::requeue(JobRecord& job, const std::string& why) {
     job.finished = utc_now_iso8601();
     transition(job, JobState::failed,
                why + " during each of this job's " + std::to_string(job.attempts) + " runs; not retried (max_attempts)");
-    return;
+    return false;
   }
   transition(job, JobState::queued, why + "; re-queued");
-  std::lock_guard lock(mutex_);
-  if (stopping_) return;  // the next start queues it from the store
-  queue_.push_back(job.id);
-  wake_.notify_one();
+  return true;
 }
 
 void JobService::run_job(JobRecord job, bool reattach) {
@@ -401,8 +413,8 @@ void JobService::run_job(JobRecord job, bool reattach) {
       log_event("job", {{"job", job.id}, {"left_running", job.executor_ref}});
       return;
     case RunEnd::lost:
-      requeue(job, std::string("the ") + executor_->name() + " executor no longer knows run " + job.executor_ref +
-                       ", which left no result");
+      r->requeue = requeue(job, std::string("the ") + executor_->name() + " executor no longer knows run " +
+                                    job.executor_ref + ", which left no result");
       return;
   }
 }

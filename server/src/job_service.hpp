@@ -102,6 +102,7 @@ class JobService {
   struct Running {
     std::atomic<bool> cancel{false};
     std::atomic<bool> interrupted{false};  // by stop(): re-queue rather than cancel
+    bool requeue = false;  // the run was lost: queue the job again once this worker lets go of it
     std::mutex mutex;
     double progress = 0.0;
     std::string stage;
@@ -109,7 +110,7 @@ class JobService {
   void recover();
   void worker_loop();
   void run_job(JobRecord job, bool reattach);
-  void requeue(JobRecord& job, const std::string& why);
+  bool requeue(JobRecord& job, const std::string& why);
   void transition(JobRecord& job, JobState to, const std::string& why = "");
   std::string new_id();
 
@@ -120,6 +121,7 @@ class JobService {
   std::unique_ptr<Executor> executor_;
   std::deque<std::string> queue_;
   std::set<std::string> reattach_;  // queued ids whose run goes on in the executor: follow, not start
+  std::set<std::string> cancel_on_pickup_;  // re-attached ids DELETEd before a worker took them
   std::map<std::string, std::shared_ptr<Running>> running_;
   bool stopping_ = false;
   std::vector<std::thread> workers_;

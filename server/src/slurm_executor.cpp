@@ -27,11 +27,13 @@ namespace {
 constexpr const char* kRefPrefix = "slurm:";
 
 // Slurm's job states, by what the executor does with them.
-bool is_waiting(const std::string& s) {
-  return s == "PENDING" || s == "CONFIGURING" || s == "REQUEUED" || s == "REQUEUE_HOLD" || s == "REQUEUE_FED" ||
-         s == "RESV_DEL_HOLD" || s == "SUSPENDED" || s == "STOPPED" || s == "RESIZING" || s == "SIGNALING";
-}
 bool is_running(const std::string& s) { return s == "RUNNING" || s == "COMPLETING" || s == "STAGE_OUT"; }
+// Only these end a job; any other state (one a newer Slurm adds, say) is followed as waiting.
+bool is_finished(const std::string& s) {
+  return s == "COMPLETED" || s == "CANCELLED" || s == "FAILED" || s == "TIMEOUT" || s == "NODE_FAIL" ||
+         s == "OUT_OF_MEMORY" || s == "PREEMPTED" || s == "BOOT_FAIL" || s == "DEADLINE" || s == "SPECIAL_EXIT" ||
+         s == "REVOKED";
+}
 
 std::string quoted(const std::string& s) {  // for the batch script (POSIX sh)
   std::string q = "'";
@@ -62,10 +64,12 @@ std::optional<json> read_json(const fs::path& p) {
   }
 }
 
-// `scontrol show job -o ID`: its Key=Value fields, empty when Slurm does not know the job.
-std::map<std::string, std::string> show_job(const std::string& id) {
+// `scontrol show job -o ID`: its Key=Value fields; empty with *unknown set when Slurm says it
+// does not know the job, empty with *unknown false when scontrol failed otherwise (retry later).
+std::map<std::string, std::string> show_job(const std::string& id, bool* unknown = nullptr) {
   std::map<std::string, std::string> fields;
   const CommandResult r = run_command({"scontrol", "show", "job", "-o", id});
+  if (unknown) *unknown = !r.ok() && (r.err + r.out).find("Invalid job id") != std::string::npos;
   if (!r.ok()) return fields;
   std::istringstream words(r.out);
   std::string w;
@@ -101,7 +105,7 @@ class SlurmExecutor::Queue {
   struct State {
     bool fresh = false;  // from a poll that answered after the call
     bool known = false;  // listed by squeue
-    std::string state, reason;
+    std::string state, reason, name;
   };
 
   explicit Queue(std::chrono::milliseconds interval) : interval_(interval), thread_([this] { loop(); }) {}
@@ -125,14 +129,16 @@ class SlurmExecutor::Queue {
     }
   }
   // The job's state as the next poll after this call sees it (not fresh if none answers soon).
+  // Fresh only from a poll that started after this call, so a job followed since a moment ago
+  // is never taken for one squeue does not list.
   State next(const std::string& id) {
     std::unique_lock lock(mutex_);
-    const std::uint64_t seen = polls_;
-    polled_.wait_for(lock, interval_ * 3 + std::chrono::seconds(30), [&] { return stop_ || polls_ > seen; });
+    const std::uint64_t need = starts_ + 1;
+    polled_.wait_for(lock, interval_ * 3 + std::chrono::seconds(30), [&] { return stop_ || answered_ >= need; });
     State s;
-    if (polls_ > seen)
+    if (answered_ >= need)
       if (auto it = states_.find(id); it != states_.end()) s = it->second;
-    s.fresh = polls_ > seen;
+    s.fresh = answered_ >= need;
     return s;
   }
 
@@ -143,8 +149,9 @@ class SlurmExecutor::Queue {
       std::string ids;
       for (const auto& [id, n] : followers_) ids += (ids.empty() ? "" : ",") + id;
       if (!ids.empty()) {
+        const std::uint64_t this_poll = ++starts_;
         lock.unlock();
-        const CommandResult r = run_command({"squeue", "-h", "-t", "all", "-j", ids, "-o", "%i|%T|%r"});
+        const CommandResult r = run_command({"squeue", "-h", "-t", "all", "-j", ids, "-o", "%i|%T|%j|%r"});
         lock.lock();
         // Only unknown ids: squeue exits 1 with "Invalid job id specified".
         const bool none_known = r.exit_code == 1 && r.err.find("Invalid job id") != std::string::npos;
@@ -153,15 +160,16 @@ class SlurmExecutor::Queue {
           std::istringstream lines(r.out);
           std::string line;
           while (std::getline(lines, line)) {
-            const auto a = line.find('|'), b = line.find('|', a + 1);
-            if (a == std::string::npos || b == std::string::npos) continue;
+            const auto a = line.find('|'), b = line.find('|', a + 1), c = line.find('|', b + 1);
+            if (a == std::string::npos || b == std::string::npos || c == std::string::npos) continue;
             State& s = states_[line.substr(0, a)];
             s.known = true;
             s.state = line.substr(a + 1, b - a - 1);
-            s.reason = line.substr(b + 1);
+            s.name = line.substr(b + 1, c - b - 1);
+            s.reason = line.substr(c + 1);
           }
           for (const auto& [id, n] : followers_) states_.try_emplace(id);
-          ++polls_;
+          answered_ = this_poll;
           polled_.notify_all();
           failing_ = false;
         } else if (!failing_) {
@@ -179,7 +187,7 @@ class SlurmExecutor::Queue {
   std::condition_variable wake_, polled_;
   std::map<std::string, int> followers_;
   std::map<std::string, State> states_;
-  std::uint64_t polls_ = 0;
+  std::uint64_t starts_ = 0, answered_ = 0;  // polls started; the start number of the last that answered
   bool stop_ = false, failing_ = false;
   std::thread thread_;
 };
@@ -197,6 +205,21 @@ long SlurmExecutor::time_limit_minutes(const JobRecord& job) const {
 }
 
 RunEnd SlurmExecutor::run(const JobRecord& job, const fs::path& partial, const RunHooks& hooks) {
+  std::string id;  // once Slurm has the job
+  try {
+    return submit_and_follow(job, partial, hooks, id);
+  } catch (...) {  // a folder that cannot be written, a store that cannot save the reference, ...
+    RunEnd end;
+    end.error = describe_run_failure(std::current_exception(), config_.data_dir);
+    if (!id.empty()) run_command({"scancel", id});  // never leave a run nobody follows
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    return end;
+  }
+}
+
+RunEnd SlurmExecutor::submit_and_follow(const JobRecord& job, const fs::path& partial, const RunHooks& hooks,
+                                        std::string& id) {
   RunEnd end;
   std::error_code ec;
   fs::remove_all(partial, ec);
@@ -213,7 +236,9 @@ RunEnd SlurmExecutor::run(const JobRecord& job, const fs::path& partial, const R
                         quoted((partial / ".outcome.json").string()) + " --settled-beds " +
                         quoted((config_.data_dir / "settled-beds").string()) + "\n");
   const long minutes = time_limit_minutes(job);
-  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=recoat-" + job.id,
+  // Submitted held, released once its id is stored: a server that dies in between leaves a held
+  // job that never runs, not a run that nobody follows.
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--hold", "--job-name=recoat-" + job.id,
                                    "--output=" + (partial / ".slurm.log").string(), "--chdir=" + partial.string(),
                                    "--time=" + std::to_string(minutes), "--ntasks=1", "--cpus-per-task=" + threads,
                                    "--no-requeue"};
@@ -222,22 +247,39 @@ RunEnd SlurmExecutor::run(const JobRecord& job, const fs::path& partial, const R
   argv.insert(argv.end(), config_.extra.begin(), config_.extra.end());
   argv.push_back((partial / ".batch.sh").string());
   const CommandResult r = run_command(argv, std::chrono::seconds(60));
-  std::string id = r.out.substr(0, r.out.find_first_of(";\n"));
-  if (!r.ok() || id.empty() || !std::all_of(id.begin(), id.end(), ::isdigit)) {
+  const std::string given = r.out.substr(0, r.out.find_first_of(";\n"));
+  if (!r.ok() || given.empty() || !std::all_of(given.begin(), given.end(), ::isdigit)) {
     fs::remove_all(partial, ec);
     end.error = "Slurm did not accept the job: sbatch " +
                 (r.timed_out ? std::string("did not answer within 60 s") : first_line(r.err.empty() ? r.out : r.err));
     return end;
   }
+  id = given;
   log_event("slurm", {{"job", job.id}, {"submitted", id}, {"time_minutes", minutes}});
   hooks.submitted(kRefPrefix + id);
+  const CommandResult release = run_command({"scontrol", "release", id});
+  if (!release.ok()) {
+    run_command({"scancel", id});
+    fs::remove_all(partial, ec);
+    end.error = "Slurm took the job but would not release it: scontrol release " + id + ": " +
+                first_line(release.err.empty() ? release.out : release.err);
+    return end;
+  }
   return follow(id, job, partial, hooks);
 }
 
 RunEnd SlurmExecutor::reattach(const JobRecord& job, const fs::path& partial, const RunHooks& hooks) {
   const std::string id = job.executor_ref.substr(std::string(kRefPrefix).size());
   log_event("slurm", {{"job", job.id}, {"reattached", id}});
-  return follow(id, job, partial, hooks);
+  try {
+    // A job held by a server that died before releasing it is released now.
+    if (const auto f = show_job(id); f.count("Reason") && f.at("Reason") == "JobHeldUser") run_command({"scontrol", "release", id});
+    return follow(id, job, partial, hooks);
+  } catch (...) {
+    RunEnd end;
+    end.error = describe_run_failure(std::current_exception(), config_.data_dir);
+    return end;
+  }
 }
 
 RunEnd SlurmExecutor::follow(const std::string& id, const JobRecord& job, const fs::path& partial,
@@ -260,24 +302,40 @@ RunEnd SlurmExecutor::follow(const std::string& id, const JobRecord& job, const 
       hooks.progress(progress, "slurm: the controller does not answer (squeue)");
       continue;
     }
+    // The same id under another name is not our job (ids restart after a cold slurmctld start).
+    if (s.known && s.name != "recoat-" + job.id) s.known = false;
     if (!s.known) {  // gone from squeue: one more look, accounting, then what the run left behind
-      auto fields = show_job(id);
+      bool unknown = false;
+      auto fields = show_job(id, &unknown);
+      if (!fields.empty() && fields.count("JobName") && fields.at("JobName") != "recoat-" + job.id) {
+        fields.clear();
+        unknown = true;
+      }
+      if (fields.empty() && !unknown) {  // scontrol failed (a busy controller): ask again later
+        hooks.progress(progress, "slurm: the controller does not answer (scontrol)");
+        continue;
+      }
       if (fields.empty()) fields = sacct_job(id);
-      if (fields.empty()) return result_or_lost(id, job, partial);
+      if (fields.empty()) {
+        if (!started && fs::exists(partial / ".outcome.json")) hooks.started();  // it ran unseen
+        return result_or_lost(id, job, partial);
+      }
       s.state = fields.count("JobState") ? fields.at("JobState") : "";
       s.reason = fields.count("Reason") ? fields.at("Reason") : "";
     }
-    if (is_waiting(s.state)) {
-      hooks.progress(0, "slurm: " + s.state + " (" + s.reason + ")");
-    } else if (is_running(s.state)) {
+    if (is_running(s.state)) {
       if (!started) hooks.started();
       started = true;
       if (const auto p = read_json(partial / ".progress.json"); p && p->contains("overall")) {
         progress = p->value("overall", 0.0);
         hooks.progress(progress, p->value("stage", std::string()));
       }
-    } else {
+    } else if (is_finished(s.state)) {
+      // Ended between two polls, or while no server followed: it ran (if it left anything).
+      if (!started && fs::exists(partial / ".outcome.json")) hooks.started();
       return finish(id, s.state, s.reason, job, partial);
+    } else {
+      hooks.progress(0, "slurm: " + s.state + " (" + s.reason + ")");
     }
   }
 }
@@ -313,9 +371,10 @@ RunEnd SlurmExecutor::finish(const std::string& id, const std::string& state, co
   } else if (status == "failed") {
     end.error = outcome->value("error", std::string("the run failed"));  // the words the local executor uses
   } else if (state == "TIMEOUT") {
-    end.error = slurm_job + " was stopped by Slurm at its time limit (TIMEOUT, --time=" +
-                std::to_string(time_limit_minutes(job)) +
-                " min: the plan's bound of the work, at most --max-run-seconds)";
+    const auto fields = show_job(id);
+    const std::string limit = fields.count("TimeLimit") ? fields.at("TimeLimit") : "its --time";
+    end.error = slurm_job + " was stopped by Slurm at its time limit (TIMEOUT, TimeLimit=" + limit +
+                ": --time is the plan's bound of the work, at most --max-run-seconds)";
   } else if (state == "NODE_FAIL") {
     const auto fields = show_job(id);
     const std::string node = fields.count("NodeList") ? fields.at("NodeList") : "its node";
@@ -342,7 +401,7 @@ RunEnd SlurmExecutor::cancel(const std::string& id, const fs::path& partial) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < give_up) {
     const Queue::State s = queue_->next(id);
-    if (s.fresh && (!s.known || (!is_waiting(s.state) && !is_running(s.state)))) break;
+    if (s.fresh && (!s.known || is_finished(s.state))) break;
   }
   std::error_code ec;
   fs::remove_all(partial, ec);

@@ -44,6 +44,8 @@ class SlurmExecutor : public Executor {
 
  private:
   class Queue;  // the poller: one squeue per interval for every job followed
+  RunEnd submit_and_follow(const JobRecord& job, const std::filesystem::path& partial, const RunHooks& hooks,
+                           std::string& slurm_id);
   RunEnd follow(const std::string& slurm_id, const JobRecord& job, const std::filesystem::path& partial,
                 const RunHooks& hooks);
   RunEnd finish(const std::string& slurm_id, const std::string& state, const std::string& reason,

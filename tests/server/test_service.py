@@ -228,10 +228,10 @@ def test_idempotency():
         s.stop()
     # A sweep run again retries exactly its jobs that failed: here the first server's wall-clock
     # limit fails the slow one, and the same sweep against a server without that limit reruns it.
-    s = Server(SERVER, args=["--job-threads", "1", "--max-run-seconds", "6"])  # tiny: ~3 s; at 0.002 m/s: ~12 s
+    s = Server(SERVER, args=["--job-threads", "1", "--max-run-seconds", "10"])  # tiny: ~3 s; at 0.001 m/s: ~25 s
     spec = os.path.join(s.data, "sweep-spec.json")
     json.dump(tiny(), open(spec, "w"))
-    sweep = ["sweep", spec, "--vary", "blade.speed=0.02,0.002", "-o", os.path.join(s.data, "sweep.csv")]
+    sweep = ["sweep", spec, "--vary", "blade.speed=0.02,0.001", "-o", os.path.join(s.data, "sweep.csv")]
     try:
         r = client(s, *sweep)
         assert r.returncode == 3, r  # a job failed

@@ -38,8 +38,11 @@ def submit(server, spec, expect=201):
 
 
 def metrics_without_times(doc):
+    """The metrics less what the clock measured (each stage keeps its name and steps)."""
     doc = json.loads(json.dumps(doc))
-    doc.get("run", {}).pop("wall_time", None)
+    run = doc.get("run", {})
+    run.pop("wall_time", None)
+    run["stages"] = [{"stage": st["stage"], "steps": st["steps"]} for st in run.get("stages", [])]
     return doc
 
 
@@ -130,11 +133,12 @@ def test_cancel():
         s = slurm_server(cluster, "--slurm-cpus-per-task", "2")  # one job fills the node
         try:
             running = submit(s, SLOW)
-            pending = submit(s, TINY)
             r = s.wait(running["id"], until=("running",), predicate=lambda j: j["progress"] > 0, timeout=120)
+            pending = submit(s, TINY)  # after the first holds the node: it must wait
             assert 0 < r["progress"] < 1 and r["stage"] and not r["stage"].startswith("slurm:"), r
-            p = s.wait(pending["id"], until=("queued",), predicate=lambda j: "slurm_job_id" in j, timeout=60)
-            assert p["stage"].startswith("slurm: PENDING"), p
+            p = s.wait(pending["id"], until=("queued",), predicate=lambda j: j["stage"].startswith("slurm: PENDING"),
+                       timeout=60)
+            assert p["slurm_job_id"], p
             assert slurm_state(cluster, p["slurm_job_id"]) == "PENDING"
 
             status, _, j = s.json("DELETE", f"/v1/jobs/{pending['id']}")
@@ -162,7 +166,7 @@ def test_restart():
         s = slurm_server(cluster, "--slurm-cpus-per-task", "1")
         try:
             long = submit(s, SLOW)
-            short = submit(s, with_changes(TINY, {"name": "short"}))
+            short = submit(s, with_changes(TINY, {"name": "short", "blade.speed": 0.005}))  # ~6 s on one core
             s.wait(long["id"], until=("running",), predicate=lambda j: j["progress"] > 0.05, timeout=120)
             s.wait(short["id"], until=("running",), timeout=60)
             before = s.json("GET", f"/v1/jobs/{long['id']}")[2]
@@ -223,7 +227,7 @@ def test_failures():
             job = submit(s, VERY_SLOW)
             j = s.wait(job["id"], timeout=300)
             assert j["state"] == "failed" and "TIMEOUT" in j["error"] and "time limit" in j["error"], j
-            assert "--time=1 min" in j["error"], j
+            assert "TimeLimit=00:01:00" in j["error"], j
         finally:
             s.stop()
         # A batch script that cannot start (the runner is not executable on the node).
