@@ -132,6 +132,11 @@ class SlurmCluster:
         self.procs["slurmd"] = subprocess.Popen(["slurmd", "-D", "-f", self.conf, "-N", "localhost"], env=self.env,
                                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.wait_for(lambda: self.node_state() in ("IDLE", "MIXED", "ALLOCATED"), "slurmd (node idle)", 60)
+        # The tests count on the node offering exactly the CPUs asked for (the sweep's "never more
+        # running than the CPUs"): a cluster that came up otherwise is not the one they need.
+        fields = dict(f.split("=", 1) for f in self.scontrol("show", "node", "localhost", "-o").split() if "=" in f)
+        assert fields.get("CPUTot") == str(self.cpus), f"the test node has CPUTot={fields.get('CPUTot')}, not {self.cpus}"
+        assert fields.get("Partitions") == "test", f"the test node is in partition {fields.get('Partitions')}, not test"
 
     def stop_slurmd(self):
         """Kills slurmd (the job steps it started go on: they are separate processes)."""
