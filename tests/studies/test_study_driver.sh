@@ -29,6 +29,25 @@ for sha in runs:
     assert float(row["packing_fraction.mean"]) == m["packing_fraction"]["mean"]
 print("first run: 12 runs saved")
 PY
+# The report rebuilds its tables and figures from the saved runs alone.
+/usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" > "$tmp/report.log" 2>&1 \
+  || { cat "$tmp/report.log"; exit 1; }
+/usr/bin/python3 - "$tmp/results" "$tmp/figures" <<'PY'
+import csv, os, statistics, sys
+res, figs = sys.argv[1:3]
+rows = list(csv.DictReader(open(os.path.join(res, "all-runs.csv"))))
+assert len(rows) == 12 and {r["sweep"] for r in rows} == {"reference"}, [r["sweep"] for r in rows]
+table = open(os.path.join(res, "statements.md")).read().splitlines()
+# The gamma 0 <Phi_t> row is the mean and seed std of the three gamma 0 runs of the CSV.
+phi0 = [float(r["packing_fraction.mean"]) for r in rows if float(r["contact.surface_energy"]) == 0.0]
+assert len(phi0) == 3, phi0
+row = next(l for l in table if l.startswith("| <Phi_t>, gamma 0 "))
+want = f"{statistics.mean(phi0):.3f} +- {statistics.stdev(phi0):.3f} (3 seeds)"
+assert want in row, (want, row)
+assert sum(1 for l in table if l.startswith("| ")) > 30, len(table)
+assert os.path.getsize(os.path.join(figs, "reference.png")) > 10000
+print("report: all-runs.csv, statements.md and the reference figure rebuilt from the runs")
+PY
 cp "$tmp/results/reference.csv" "$tmp/first.csv"
 rm -rf "$tmp/data1"  # a new machine: the server knows no job
 "${study[@]}" --data "$tmp/data2" > "$tmp/second.log" 2>&1 || { cat "$tmp/second.log"; exit 1; }

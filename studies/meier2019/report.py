@@ -1,0 +1,327 @@
+#!/usr/bin/env python3
+"""Rebuilds every table and figure of the study from the committed runs alone (no simulation).
+
+    python3 studies/meier2019/report.py [--results DIR] [--figures DIR]
+
+Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) and writes
+  results/all-runs.csv     one row per run: sweep, the spec fields the study varies, all metrics,
+                           wall time and steps;
+  results/statements.md    every number the paper states in its section 3, the paper's value, ours
+                           (mean +- seed std where there are seeds) and a verdict;
+  figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
+                           gamma / gamma_0, one line per variation, error bars over seeds.
+A run belongs to the sweep its spec is named after (study.py names each sweep's base spec
+meier2019-SWEEP). Verdicts: an "about X" statement holds where the paper's X lies within ours
++- max(2 seed std, 10 % of X); an inequality or a trend is checked as stated.
+"""
+import argparse
+import csv
+import json
+import os
+import statistics
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from study import GAMMA0, SWEEPS, flatten  # noqa: E402  (one list of sweeps)
+
+D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
+FIELDS = ["contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
+          "bed.nominal_thickness", "blade.speed", "blade.surface_energy", "substrate.surface_energy", "substrate.friction"]
+
+
+def get(doc, path, default=None):
+    node = doc
+    for k in path.split("."):
+        if not isinstance(node, dict) or k not in node:
+            return default
+        node = node[k]
+    return node
+
+
+def load(results):
+    runs = []
+    root = os.path.join(results, "runs")
+    for sha in sorted(os.listdir(root)) if os.path.isdir(root) else []:
+        folder = os.path.join(root, sha)
+        if not os.path.exists(os.path.join(folder, "metrics.json")):
+            continue
+        spec = json.load(open(os.path.join(folder, "spec.json")))
+        m = json.load(open(os.path.join(folder, "metrics.json")))
+        job = json.load(open(os.path.join(folder, "job.json"))) if os.path.exists(os.path.join(folder, "job.json")) else {}
+        t0 = get(spec, "bed.nominal_thickness", 150e-6)
+        subl = m.get("sublayers", [])
+        runs.append({
+            "sha": sha, "sweep": spec.get("name", "").removeprefix("meier2019-"), "spec": spec, "metrics": m,
+            "gamma": get(spec, "contact.surface_energy", 0.0) / GAMMA0, "seed": get(spec, "powder.seed", 1), "t0": t0,
+            "phi": m["packing_fraction"]["mean"], "phi_std": m["packing_fraction"]["std"],
+            "phi_t0": m["packing_fraction_nominal"]["mean"],
+            "t_over_t0": m["layer_height"]["mean_over_nominal"], "z": m["layer_height"]["mean"] / D_MAX0,
+            "z_std": m["layer_height"]["std"] / D_MAX0, "empty": m.get("empty_bin_fraction", 0.0),
+            "reservoir": m.get("reservoir_packing_fraction", float("nan")),
+            "sublayers": [s["packing_fraction"] for s in subl],
+            "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"]})
+    return runs
+
+
+def write_csv(runs, path):
+    rows = []
+    for r in runs:
+        row = {"sweep": r["sweep"], "spec_sha256": r["sha"]}
+        for f in FIELDS:
+            v = get(r["spec"], f)
+            row[f] = "" if v is None else json.dumps(v)
+        flatten(r["metrics"], "", row)
+        rows.append(row)
+    cols = ["sweep", "spec_sha256"] + FIELDS
+    cols += sorted({k for row in rows for k in row} - set(cols))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+
+
+class Stat:
+    """A quantity over a group of runs (the seeds of one case): mean, seed std, count."""
+
+    def __init__(self, values):
+        self.values = [v for v in values if v == v]
+        self.n = len(self.values)
+        self.mean = statistics.mean(self.values) if self.values else float("nan")
+        self.sd = statistics.stdev(self.values) if self.n > 1 else float("nan")
+
+    def text(self, fmt="{:.3f}"):
+        if not self.n:
+            return "not run yet"
+        s = fmt.format(self.mean)
+        return s + (f" +- {fmt.format(self.sd)} ({self.n} seeds)" if self.n > 1 else " (1 seed)")
+
+
+def pick(runs, sweep, gamma=None, **fields):
+    out = []
+    for r in runs:
+        if r["sweep"] != sweep or (gamma is not None and abs(r["gamma"] - gamma) > 1e-9):
+            continue
+        if all(abs(get(r["spec"], k.replace("__", "."), float("nan")) - v) <= 1e-12 * max(1.0, abs(v)) for k, v in fields.items()):
+            out.append(r)
+    return out
+
+
+def stat(runs, key, index=None):
+    return Stat([r[key][index] if index is not None and len(r[key]) > index else (r[key] if index is None else float("nan"))
+                 for r in runs])
+
+
+def about(s, paper):
+    if not s.n:
+        return "-"
+    tol = max(2 * s.sd if s.sd == s.sd else 0.0, 0.1 * abs(paper))
+    return "holds" if abs(s.mean - paper) <= tol else f"differs by {s.mean - paper:+.3f}"
+
+
+def check(s, ok):
+    return "-" if not s.n else ("holds" if ok(s.mean) else "does not hold")
+
+
+def statements(runs):
+    ref = lambda g: pick(runs, "reference", g)  # noqa: E731
+    rows = []
+
+    def add(text, paper, s, verdict, fmt="{:.3f}"):
+        rows.append((text, paper, s.text(fmt), verdict))
+
+    for g, paper, label in ((0, 0.60, "gamma 0"), (4, 0.40, "4 gamma_0")):
+        s = stat(ref(g), "phi")
+        add(f"<Phi_t>, {label} (t0 = 3 d_max,0, V0)", "almost 60 %" if g == 0 else "below 40 %", s,
+            check(s, lambda x: 0.55 <= x <= 0.60) if g == 0 else check(s, lambda x: x < 0.40))
+    for g, paper in ((0, 0.90), (4, 0.70)):
+        s = stat(ref(g), "t_over_t0")
+        add(f"t / t0, {'gamma 0' if g == 0 else '4 gamma_0'}", f"~{paper:.2f}", s, about(s, paper))
+    for g, paper in ((0, 0.025), (4, 0.075)):
+        s = stat(ref(g), "phi_std")
+        add(f"std Phi_t, {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.3f}", s, about(s, paper), "{:.4f}")
+    s = stat(ref(0), "z_std")
+    add("std z_int / d_max,0, gamma 0", "~0.20", s, about(s, 0.20))
+    s = stat(ref(4), "z_std")
+    add("std z_int / d_max,0, 4 gamma_0", "above 0.60", s, check(s, lambda x: x > 0.60))
+    for g, paper in ((0, 0.62), (4, 0.54)):
+        s = stat(ref(g), "reservoir")
+        add(f"packing after settling (reservoir), {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
+    for g, paper in ((0, 0.61), (4, 0.46)):
+        s = stat(ref(g), "sublayers", 1)
+        add(f"densest sub-layer [d, 2d], {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
+    t4 = lambda g: pick(runs, "layer-thickness", g, bed__nominal_thickness=4 * D_MAX0)  # noqa: E731
+    for i, paper in enumerate((0.56, 0.62, 0.62)):
+        s = stat(t4(0), "sublayers", i)
+        add(f"t0 = 4 d_max,0, gamma 0: sub-layer {i + 1} (from the bottom)", f"~{paper:.2f}", s, about(s, paper))
+    s = stat(t4(0), "phi")
+    add("t0 = 4 d_max,0, gamma 0: <Phi_t>", "~0.58", s, about(s, 0.58))
+    s = stat(t4(4), "z")
+    add("t0 = 4 d_max,0, 4 gamma_0: <z_int> / d_max,0", "~3.1", s, about(s, 3.1))
+    s = stat(t4(4), "z_std")
+    add("t0 = 4 d_max,0, 4 gamma_0: std z_int / d_max,0", "~0.6", s, about(s, 0.6))
+    t1 = [r for r in runs if r["sweep"] == "layer-thickness" and abs(r["t0"] - D_MAX0) < 1e-12]
+    s = stat(t1, "empty")
+    add("t0 = d_max,0: no continuous layer (empty-bin fraction, all gamma)", "> 0", s, check(s, lambda x: x > 0))
+    for g in (0, 4):
+        a, b = stat(ref(g), "phi"), stat(t4(g), "phi")
+        spread = max(2 * (a.sd if a.sd == a.sd else 0.0), 0.02)
+        rows.append((f"t0 = 3 d_max,0 close to 4 d_max,0: <Phi_t>, {'gamma 0' if g == 0 else '4 gamma_0'}", "close",
+                     f"{a.text()} vs {b.text()}", "-" if not (a.n and b.n) else
+                     ("holds" if abs(a.mean - b.mean) <= spread else f"differs by {b.mean - a.mean:+.3f}")))
+    fast = lambda g: pick(runs, "blade-speed-10x", g, contact__friction=0.4)  # noqa: E731
+    s = stat(fast(0), "t_over_t0")
+    add("10 V0, gamma 0: t / t0", "below 0.5", s, check(s, lambda x: x < 0.5))
+    gaps = [(g, stat(ref(g), "t_over_t0"), stat(fast(g), "t_over_t0")) for g in (0, 0.25, 1, 4)]
+    have = [(g, a.mean - b.mean) for g, a, b in gaps if a.n and b.n]
+    rows.append(("t(V0) - t(10 V0) shrinks as gamma grows", "shrinks", ", ".join(f"{g:g}: {d:+.3f}" for g, d in have) or "not run yet",
+                 "-" if len(have) < 4 else ("holds" if all(x[1] > y[1] for x, y in zip(have, have[1:])) else "does not hold")))
+    phis = [(g, stat(fast(g), "phi")) for g in (0, 0.25, 1, 4)]
+    have = [(g, s.mean) for g, s in phis if s.n]
+    rows.append(("<Phi_t> falls with gamma at 10 V0", "falls", ", ".join(f"{g:g}: {v:.3f}" for g, v in have) or "not run yet",
+                 "-" if len(have) < 4 else ("holds" if all(x[1] > y[1] for x, y in zip(have, have[1:])) else "does not hold")))
+    for key, label, paper, want in (("t_over_t0", "t / t0", "slightly up", +1), ("z_std", "std z_int", "slightly down", -1),
+                                    ("phi_std", "std Phi_t", "noticeably down", -1), ("phi", "<Phi_t>", "about unchanged", 0)):
+        a, b = stat(ref(4), key), stat(pick(runs, "blade-no-adhesion", 4), key)
+        ok = "-" if not (a.n and b.n) else (
+            ("holds" if abs(b.mean - a.mean) <= max(2 * (a.sd if a.sd == a.sd else 0.0), 0.1 * abs(a.mean)) else "does not hold")
+            if want == 0 else ("holds" if (b.mean - a.mean) * want > 0 else "does not hold"))
+        rows.append((f"gamma_B = 0 at 4 gamma_0: {label}", paper, f"{a.text()} -> {b.text()}", ok))
+    a0, b4 = stat(ref(0), "phi"), stat(pick(runs, "blade-no-adhesion", 4), "phi")
+    rows.append(("gamma_B = 0 at 4 gamma_0: the gamma 0 level of <Phi_t> not reached", "not reached",
+                 f"{b4.text()} vs {a0.text()}", "-" if not (a0.n and b4.n) else ("holds" if b4.mean < a0.mean else "does not hold")))
+    sub = lambda g, gw, mw: pick(runs, f"substrate-{'0' if g == 0 else ('4g0' if g == 4 else ('g0' if g == 1 else '0.25g0'))}",  # noqa: E731
+                                 g, substrate__surface_energy=gw * g * GAMMA0, substrate__friction=mw)
+    s = stat(sub(4, 0, 0.4), "phi")
+    add("gamma_W = 0, mu_W = mu, 4 gamma_0: no layer (<Phi_t>)", "0", s, check(s, lambda x: x < 0.05))
+    s = stat(sub(4, 0, 0.4), "t_over_t0")
+    add("gamma_W = 0, mu_W = mu, 4 gamma_0: no layer (t / t0)", "0", s, check(s, lambda x: x < 0.1))
+    s = stat(sub(4, 0.25, 0.4), "empty")
+    add("gamma_W = gamma/4, 4 gamma_0: patchy (empty-bin fraction)", "patchy", s, check(s, lambda x: x > 0.05))
+    a, b = stat(sub(4, 0, 0.8), "phi"), stat(sub(4, 0.25, 0.4), "phi")
+    rows.append(("gamma_W = 0 with 2 mu about as gamma/4 (<Phi_t>, 4 gamma_0)", "about equal", f"{a.text()} vs {b.text()}",
+                 "-" if not (a.n and b.n) else ("holds" if abs(a.mean - b.mean) <= 0.1 * max(a.mean, b.mean, 0.05) else "does not hold")))
+    a, b = stat(sub(4, 0.5, 0.4), "phi"), stat(pick(runs, "blade-no-adhesion", 4), "phi")
+    rows.append(("gamma_W = gamma/2 close to gamma_W = gamma (<Phi_t>, 4 gamma_0, gamma_B = 0)", "close", f"{a.text()} vs {b.text()}",
+                 "-" if not (a.n and b.n) else ("holds" if abs(a.mean - b.mean) <= 0.1 * b.mean else "does not hold")))
+    a, b = stat(sub(4, 0.5, 0.4), "phi"), stat(sub(4, 0.5, 0.8), "phi")
+    rows.append(("mu_W doubled at gamma_W = gamma/2 negligible (<Phi_t>, 4 gamma_0)", "negligible", f"{a.text()} vs {b.text()}",
+                 "-" if not (a.n and b.n) else ("holds" if abs(a.mean - b.mean) <= 0.1 * a.mean else "does not hold")))
+    spans = []
+    for g in (0.25, 1, 4):
+        vals = [stat(sub(g, gw, mw), "phi") for gw in (0.5, 0.25, 0) for mw in (0.4, 0.8)]
+        vals = [v.mean for v in vals if v.n]
+        if vals:
+            spans.append((g, max(vals) - min(vals)))
+    rows.append(("low gamma much less sensitive to gamma_W (range of <Phi_t> over gamma_W, mu_W)", "smaller at low gamma",
+                 ", ".join(f"{g:g}: {d:.3f}" for g, d in spans) or "not run yet",
+                 "-" if len(spans) < 3 else ("holds" if spans[0][1] < spans[-1][1] else "does not hold")))
+    for sweep, label in (("friction-1.5x", "mu x 1.5"), ("restitution-1.5x", "c_COR x 1.5"), ("stiffness-4x", "k_N x 4")):
+        diffs = []
+        for g in (0, 0.25, 1):
+            a, b = stat(ref(g), "phi"), stat(pick(runs, sweep, g), "phi")
+            if a.n and b.n:
+                diffs.append((g, b.mean - a.mean, 2 * a.sd if a.sd == a.sd else float("nan")))
+        rows.append((f"{label}: <Phi_t> change small, within the seed spread (gamma < 4 gamma_0)", "within spread",
+                     ", ".join(f"{g:g}: {d:+.3f} (2 sd {s:.3f})" for g, d, s in diffs) or "not run yet",
+                     "-" if len(diffs) < 3 else ("holds" if all(abs(d) <= s for _, d, s in diffs) else "does not hold")))
+    return rows
+
+
+def figures(runs, outdir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(outdir, exist_ok=True)
+    xs = [0, 0.25, 1, 4]
+    quantities = [("phi", "<Phi_t>"), ("phi_std", "std Phi_t"), ("z", "<z_int> / d_max,0"), ("z_std", "std z_int / d_max,0")]
+    ref = ("reference", "reference", {})
+    groups = {
+        "reference": [ref],
+        "material": [ref, ("friction-1.5x", "mu x 1.5", {}), ("restitution-1.5x", "c_COR x 1.5", {}),
+                     ("stiffness-4x", "k_N x 4", {}), ("stiffness-4x-4g0", "k_N x 4", {})],
+        "layer-thickness": [("layer-thickness", f"t0 = {k} d_max,0", {"bed__nominal_thickness": k * D_MAX0}) for k in (1, 2)]
+        + [ref, ("layer-thickness", "t0 = 4 d_max,0", {"bed__nominal_thickness": 4 * D_MAX0})],
+        "blade-speed": [ref, ("blade-speed-10x", "10 V0", {"contact__friction": 0.4}), ("blade-speed-10x", "10 V0, 2 mu", {"contact__friction": 0.8})],
+        "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {})],
+    }
+    made = []
+    for name, lines in list(groups.items()) + [("substrate", None)]:
+        fig, axes = plt.subplots(1, 4, figsize=(15, 3.6))
+        series = []
+        if lines is None:  # gamma_B = 0; gamma_W as a fraction of gamma, mu_W
+            series.append(("blade-no-adhesion", "gamma_W = gamma", lambda g: pick(runs, "blade-no-adhesion", g)))
+            for frac in (0.5, 0.25, 0.0):
+                for mw in (0.4, 0.8):
+                    label = f"gamma_W = {'gamma/' + str(int(1 / frac)) if frac else '0'}, mu_W = {mw:g}"
+                    series.append((None, label, (lambda f, m: lambda g: [r for r in runs if r["sweep"].startswith("substrate-")
+                                                                         and abs(r["gamma"] - g) < 1e-9
+                                                                         and abs(get(r["spec"], "substrate.surface_energy", -1) - f * g * GAMMA0) < 1e-15
+                                                                         and get(r["spec"], "substrate.friction") == m])(frac, mw)))
+        else:
+            seen = set()
+            for sweep, label, fields in lines:
+                if label in seen:  # stiffness-4x-4g0 continues the k_N x 4 line
+                    prev = series[-1]
+                    series[-1] = (prev[0], label, (lambda a, b: lambda g: a(g) + b(g))(prev[2], (lambda s, f: lambda g: pick(runs, s, g, **f))(sweep, fields)))
+                    continue
+                seen.add(label)
+                series.append((sweep, label, (lambda s, f: lambda g: pick(runs, s, g, **f))(sweep, fields)))
+        drawn = False
+        for _, label, runs_at in series:
+            pts = [(x, stat(runs_at(x), q)) for x in xs for q, _ in quantities[:1]]
+            if not any(s.n for _, s in pts):
+                continue
+            drawn = True
+            for ax, (q, ylabel) in zip(axes, quantities):
+                px, py, pe = [], [], []
+                for i, x in enumerate(xs):
+                    s = stat(runs_at(x), q)
+                    if s.n:
+                        px.append(i)
+                        py.append(s.mean)
+                        pe.append(s.sd if s.sd == s.sd else 0.0)
+                ax.errorbar(px, py, yerr=pe, marker="o", capsize=3, label=label)
+                ax.set_ylabel(ylabel)
+        for ax in axes:
+            ax.set_xticks(range(len(xs)))
+            ax.set_xticklabels(["0", "0.25", "1", "4"])
+            ax.set_xlabel("gamma / gamma_0")
+            ax.grid(alpha=0.3)
+        if drawn:
+            axes[0].legend(fontsize=7)
+            fig.suptitle(f"Meier et al. (2019) section 3 with recoat: {name} (error bars: seed std)", fontsize=10)
+            fig.tight_layout()
+            path = os.path.join(outdir, f"{name}.png")
+            fig.savefig(path, dpi=110)
+            made.append(path)
+        plt.close(fig)
+    return made
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--results", default=os.path.join(HERE, "results"))
+    ap.add_argument("--figures", default=os.path.join(HERE, "figures"))
+    a = ap.parse_args()
+    runs = load(a.results)
+    known = {s[0] for s in SWEEPS}
+    strays = sorted({r["sweep"] for r in runs} - known)
+    if strays:
+        print(f"report: runs of no sweep of study.py (left out): {', '.join(strays)}", file=sys.stderr)
+        runs = [r for r in runs if r["sweep"] in known]
+    write_csv(runs, os.path.join(a.results, "all-runs.csv"))
+    rows = statements(runs)
+    with open(os.path.join(a.results, "statements.md"), "w") as f:
+        f.write("| the paper states | paper | recoat | verdict |\n|---|---|---|---|\n")
+        for text, paper, ours, verdict in rows:
+            f.write(f"| {text} | {paper} | {ours} | {verdict} |\n")
+    made = figures(runs, a.figures)
+    held = sum(1 for r in rows if r[3] == "holds")
+    open_ = sum(1 for r in rows if r[3] == "-")
+    print(f"report: {len(runs)} runs; {len(rows)} statements: {held} hold, {len(rows) - held - open_} do not, {open_} not run yet; "
+          f"{len(made)} figures in {a.figures}")
+
+
+if __name__ == "__main__":
+    main()
