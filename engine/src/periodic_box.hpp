@@ -2,6 +2,7 @@
 // The domain box with its periodic directions: minimum-image shifts and wrapping.
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "recoat/scene.hpp"
 
@@ -14,9 +15,10 @@ struct PeriodicBox {
   // x_j - x_i to reach the image of j nearest to i. Code 13 is no shift.
   Vec3 shift[27];
   static constexpr std::uint8_t kNoShift = 13;
+  std::vector<Box> sinks;  // Domain::sinks
 
   PeriodicBox() = default;
-  explicit PeriodicBox(const Domain& d) : lo(d.lo), hi(d.hi), length(d.hi - d.lo) {
+  explicit PeriodicBox(const Domain& d) : lo(d.lo), hi(d.hi), length(d.hi - d.lo), sinks(d.sinks) {
     for (int a = 0; a < 3; ++a) periodic[a] = d.periodic[a];
     for (int c = 0; c < 27; ++c) {
       const int s[3] = {c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1};
@@ -48,9 +50,15 @@ struct PeriodicBox {
     }
   }
 
+  // Outside the domain or inside a sink: the particle is removed.
   bool outside(const Vec3& x) const {
     for (int a = 0; a < 3; ++a)
       if (!periodic[a] && (x[a] < lo[a] || x[a] > hi[a])) return true;
+    for (const Box& s : sinks) {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) in = in && (periodic[a] || (x[a] >= s.lo[a] && x[a] <= s.hi[a]));
+      if (in) return true;
+    }
     return false;
   }
 };

@@ -89,9 +89,13 @@ void Simulation::Impl::rebuild() {
   const std::size_t n_old = p.size();
   std::vector<Index> kept;
   kept.reserve(n_old);
+  std::size_t next_leaving = 0;
+  std::sort(leaving.begin(), leaving.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (std::size_t i = 0; i < n_old; ++i) {
-    if (box.outside(p.x[i])) {
-      removed.push_back({p.id[i], p.x[i], p.v[i], p.radius[i], time});
+    const bool left = next_leaving < leaving.size() && leaving[next_leaving].first == i;
+    if (left || box.outside(p.x[i])) {
+      // Where and when it left; its energy as it is now, the part the balance still counts.
+      removed.push_back(left ? leaving[next_leaving++].second : RemovedParticle{p.id[i], p.x[i], p.v[i], p.radius[i], time});
       if (!p.fixed[i])
         removed_energy += 0.5 * p.mass[i] * p.v[i].squaredNorm() + 0.5 * p.w[i].squaredNorm() / p.inv_inertia[i] -
                           p.mass[i] * scene.gravity.dot(p.x[i]);
@@ -99,6 +103,8 @@ void Simulation::Impl::rebuild() {
       kept.push_back(static_cast<Index>(i));
     }
   }
+  leaving.clear();
+  outside_seen = 0;
   Vec3 lo = box.hi, hi = box.lo;
   for (Index i : kept) {
     box.wrap(p.x[i]);
@@ -225,7 +231,8 @@ void Simulation::Impl::advance() {
   const Vec3 g = scene.gravity;
   const std::size_t n = p.size();
   double disp2 = 0.0;
-  bool bad = false, outside = false;
+  bool bad = false;
+  std::size_t outside = 0;
   const double t_start = omp_get_wtime();
   {
     Vec3* __restrict x = p.x.data();
@@ -238,7 +245,7 @@ void Simulation::Impl::advance() {
     const double* __restrict inv_i = p.inv_inertia.data();
     const std::uint8_t* __restrict fixed = p.fixed.data();
     const std::uint8_t* __restrict asleep = p.asleep.data();
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : disp2) reduction(|| : bad, outside)
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : disp2) reduction(|| : bad) reduction(+ : outside)
     for (std::size_t i = 0; i < n; ++i) {
       if (!fixed[i] && !asleep[i]) {
         v[i] += kick * (f[i] * inv_m[i] + g);
@@ -247,9 +254,10 @@ void Simulation::Impl::advance() {
       f[i].setZero();  // used up; the force evaluation accumulates into zeroed arrays
       t[i].setZero();
       x[i] += dt * v[i];
-      disp2 = std::max(disp2, (x[i] - xb[i]).squaredNorm());
       bad = bad || !std::isfinite(x[i].sum() + w[i].sum());
-      outside = outside || box.outside(x[i]);
+      // A particle on its way out does not move the lists' validity: the others never meet it.
+      if (box.outside(x[i])) ++outside;
+      else disp2 = std::max(disp2, (x[i] - xb[i]).squaredNorm());
     }
   }
   double wall_travel = 0.0;
@@ -270,7 +278,9 @@ void Simulation::Impl::advance() {
   }
   const double disp = std::sqrt(disp2);
   const double t_drift = omp_get_wtime();
-  if (need_rebuild || outside || 2.0 * disp > skin || disp + wall_travel > skin) rebuild();
+  if (outside > outside_seen) note_leaving();
+  const bool removal_due = !leaving.empty() && steps - leaving_since >= kRemovalDelay;
+  if (need_rebuild || removal_due || 2.0 * disp > skin || disp + wall_travel > skin) rebuild();
   const double t_build = omp_get_wtime();
   evaluate_forces();
   const double t_forces = omp_get_wtime();
@@ -291,6 +301,20 @@ void Simulation::Impl::advance() {
   if (check_energy) check_kinetic_energy();
   if (record) log.push_back(diagnostics_now());
   phase.checks += omp_get_wtime() - t_kick;
+}
+
+void Simulation::Impl::note_leaving() {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!box.outside(p.x[i])) continue;
+    ++count;
+    const auto i_ = static_cast<detail::Index>(i);
+    if (std::none_of(leaving.begin(), leaving.end(), [&](const auto& l) { return l.first == i_; })) {
+      if (leaving.empty()) leaving_since = steps;
+      leaving.push_back({i_, RemovedParticle{p.id[i], p.x[i], p.v[i], p.radius[i], time}});
+    }
+  }
+  outside_seen = count;
 }
 
 void Simulation::Impl::synchronize() {
@@ -470,6 +494,7 @@ void Simulation::run(std::uint64_t steps, const ProgressCallback& callback, std:
     }
   }
   impl_->synchronize();  // between run() calls velocities are at whole steps
+  if (!impl_->leaving.empty()) impl_->rebuild();  // and every particle that left is gone
 }
 
 double Simulation::time() const { return impl_->time; }

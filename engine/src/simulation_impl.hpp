@@ -29,6 +29,13 @@ struct Simulation::Impl {
   bool need_rebuild = true;
   bool broken = false;  // a guard fired: the state is not trusted any more
   std::vector<RemovedParticle> removed;
+  // Particles seen outside the domain (or in a sink) since the last rebuild, with where and when
+  // they left. The next rebuild removes them: leaving alone does not pay for one, unless none
+  // has come for kRemovalDelay steps after the first of them.
+  std::vector<std::pair<detail::Index, RemovedParticle>> leaving;
+  std::size_t outside_seen = 0;  // how many were outside at the last look
+  std::uint64_t leaving_since = 0;
+  static constexpr std::uint64_t kRemovalDelay = 16;
   std::vector<Diagnostics> log;
   detail::ForceTally tally;
   double peak_overlap = 0.0;
@@ -49,6 +56,7 @@ struct Simulation::Impl {
   void update_sleep();
   void wake_all();
   void rebuild();
+  void note_leaving();
   void evaluate_forces();
   void advance();
   // The closing half kick of a step is deferred into the next step's opening kick unless a

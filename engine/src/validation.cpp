@@ -109,6 +109,14 @@ std::vector<FieldError> validate(const Scene& scene, const SimulationOptions& op
   c.finite("domain.hi", d.hi);
   for (int a = 0; a < 3; ++a)
     if (!(d.hi[a] > d.lo[a])) c.add("domain.hi", text(d.hi), "> domain.lo = " + text(d.lo) + " in every component");
+  for (std::size_t k = 0; k < d.sinks.size(); ++k) {
+    const std::string at = "domain.sinks[" + std::to_string(k) + "]";
+    c.finite(at + ".lo", d.sinks[k].lo);
+    c.finite(at + ".hi", d.sinks[k].hi);
+    for (int a = 0; a < 3; ++a)
+      if (!d.periodic[a] && !(d.sinks[k].hi[a] > d.sinks[k].lo[a]))
+        c.add(at + ".hi", text(d.sinks[k].hi), "> " + at + ".lo = " + text(d.sinks[k].lo) + " along every non-periodic direction");
+  }
   c.finite("gravity", scene.gravity);
   static const char* axis[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a)

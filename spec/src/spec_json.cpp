@@ -470,7 +470,8 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
                       {"integrate", t.phases.integrate},
                       {"neighbor_build", t.phases.neighbor_build},
                       {"forces", t.phases.forces},
-                      {"checks", t.phases.checks}});
+                      {"checks", t.phases.checks},
+                      {"neighbor_rebuilds", t.neighbor_rebuilds}});
   j["run"]["stages"] = stages;
   j["warnings"] = r.warnings;
   j["units"] = "SI (m, s, kg); packing fractions dimensionless";

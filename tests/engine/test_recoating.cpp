@@ -43,6 +43,11 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   EXPECT_GT(a.particles_in_layer, 100u);
   // Every particle is accounted for: still in the domain, in the overflow pit, or lost.
   EXPECT_EQ(a.final_particles.size() + a.particles_overflow + a.particles_lost, a.particles_total);
+  // The overflow pit below 1.5 d_max under the bed's top is a sink: what falls in is counted
+  // and gone, none of it is simulated on to the domain floor.
+  EXPECT_GT(a.particles_overflow, 0u);
+  const double x_pit = spec.bed_length + spec.wall_thickness, z_sink = -1.5 * spec.size_distribution.max_diameter;
+  for (const Vec3& x : a.final_particles.position) EXPECT_FALSE(x.x() > x_pit && x.z() < z_sink) << x.transpose();
   // Nothing leaks through a floor or a wall. Particles are lost only when the blade throws one
   // out over the walls: squeezed under it on a wall top and released as its trailing edge
   // passes (ARCHITECTURE.md, "Where losses come from"), a rare event whose count depends on the

@@ -57,6 +57,17 @@ TEST(Validation, PeriodicBoxTooSmallAndGravityAlongPeriodicAxis) {
   EXPECT_TRUE(has_field(later, "domain.hi.y"));
 }
 
+TEST(Validation, SinkMustHaveVolumeAlongTheNonPeriodicDirections) {
+  Scene s = empty_scene();
+  s.particles = {sphere(0, Vec3::Zero(), 10e-6)};
+  s.domain.sinks.push_back(Box{Vec3(0, 0, 1e-4), Vec3(1e-4, 1e-4, 1e-4)});  // flat in z
+  const auto errors = validate(s, {});
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].field, "domain.sinks[0].hi");
+  s.domain.sinks[0].hi.z() = 2e-4;
+  EXPECT_TRUE(validate(s, {}).empty());
+}
+
 TEST(Validation, EmptySceneNeedsParticles) {
   EXPECT_TRUE(has_field(validate(empty_scene(), {}), "particles"));
 }

@@ -76,6 +76,36 @@ TEST(Walls, ParticleLeavingTheDomainIsRemovedAndRecorded) {
   EXPECT_EQ(sim.snapshot().id, (std::vector<std::uint64_t>{8}));
 }
 
+// A sink removes a particle the step its centre enters, recorded where and when it entered,
+// and the energy it carries out keeps the balance closed; a particle beside the sink stays.
+TEST(Walls, ParticleFallingIntoASinkIsRemovedWhereItEntered) {
+  Scene s = empty_scene(1e-3);
+  s.gravity = Vec3(0, 0, -9.81);
+  const double top = -0.1e-3;  // the sink's top, 0.1 mm below the falling particle's start
+  s.domain.sinks.push_back(Box{Vec3(0.0, -1.0, -1.0), Vec3(1.0, 1.0, top)});
+  s.particles = {sphere(3, Vec3(0.2e-3, 0, 0), 10e-6), sphere(4, Vec3(-0.2e-3, 0, 0), 10e-6)};
+  Simulation sim(s);
+  const double t_fall = std::sqrt(2 * 0.1e-3 / 9.81);  // 4.5 ms
+  sim.run(static_cast<std::uint64_t>(1.5 * t_fall / sim.time_step()));
+  ASSERT_EQ(sim.removed().size(), 1u);
+  const RemovedParticle& r = sim.removed()[0];
+  EXPECT_EQ(r.id, 3u);
+  EXPECT_NEAR(r.time, t_fall, 2 * sim.time_step());
+  EXPECT_LT(r.position.z(), top);
+  EXPECT_GT(r.position.z(), top - 2 * 9.81 * t_fall * sim.time_step());  // within a step's fall of its top
+  EXPECT_NEAR(r.velocity.z(), -9.81 * t_fall, 9.81 * 2 * sim.time_step());
+  EXPECT_EQ(sim.snapshot().id, (std::vector<std::uint64_t>{4}));  // beside the sink, falling on
+  // The energy it carried out is its energy at the rebuild that removed it, whose velocity is
+  // half a step behind its position (the closing kick of a step comes after the rebuild): the
+  // balance closes to that half kick, m |v| g dt / 2, about 4e-4 of its fall's m g h here.
+  const Diagnostics d = sim.diagnostics();
+  const double m = mass_of(10e-6), dt = sim.time_step();
+  const double v_removed = 9.81 * (t_fall + 17 * dt);  // removed within 16 steps of entering
+  const double half_kick = m * v_removed * 9.81 * dt / 2;
+  EXPECT_LT(std::abs(d.dissipated_work), 1.01 * half_kick);
+  EXPECT_LT(half_kick, 1e-3 * m * 9.81 * 0.1e-3);
+}
+
 TEST(Walls, PeriodicCrossingKeepsTheParticleAndWrapsIt) {
   Scene s;
   s.domain = periodic_box(200e-6, false, true, false);

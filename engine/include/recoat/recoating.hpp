@@ -88,6 +88,7 @@ struct StageTiming {
   std::uint64_t steps = 0;
   double wall_time = 0.0;  // [s]
   PhaseTimes phases;       // of this stage; wall_time minus their sum is progress, snapshots, settle checks
+  std::uint64_t neighbor_rebuilds = 0;  // pair and wall lists rebuilt in this stage
 };
 
 struct RecoatingResult {

@@ -54,6 +54,11 @@ struct Domain {
   Vec3 lo = Vec3::Zero();
   Vec3 hi = Vec3::Zero();
   bool periodic[3] = {false, true, false};
+  // Regions a particle is removed from (and recorded) as soon as its centre enters, as if it
+  // had left the domain: powder that can no longer touch anything that matters (the overflow
+  // pit) stops costing steps. A sink spans every periodic direction whole; along the others it
+  // is [lo, hi].
+  std::vector<Box> sinks;
 };
 
 struct Scene {

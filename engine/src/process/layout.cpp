@@ -67,6 +67,14 @@ Domain process_domain(const RecoatingSpec& s, const Layout& l) {
   d.periodic[0] = false;
   d.periodic[1] = true;
   d.periodic[2] = false;
+  // The overflow pit: past the right bed wall and a diameter and a half below its top, a
+  // particle can touch neither the blade (above the bed's top) nor a particle at or above that
+  // top, nor one in the bed (behind the wall, thicker than a diameter); it only falls on to the
+  // domain floor, and a falling particle is the fastest mover of the scene, so it alone would
+  // set how often the neighbour lists are rebuilt. It is removed on entry (counted as overflow).
+  const double d_max = s.size_distribution.max_diameter;
+  if (l.w > d_max)
+    d.sinks.push_back(Box{Vec3(s.bed_length + l.w, 0, l.z_min - 1.0), Vec3(l.x_max + 1.0, s.bed_width, -1.5 * d_max)});
   return d;
 }
 

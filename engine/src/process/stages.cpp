@@ -53,6 +53,7 @@ void StageRunner::timed_snapshots() {
 void StageRunner::begin() {
   stage_start_ = std::chrono::steady_clock::now();
   phases_at_start_ = sim_->phase_times();
+  rebuilds_at_start_ = sim_->diagnostics().neighbor_rebuilds;
 }
 
 void StageRunner::finish(double steps) {
@@ -63,7 +64,8 @@ void StageRunner::finish(double steps) {
   p.forces = now.forces - phases_at_start_.forces;
   p.checks = now.checks - phases_at_start_.checks;
   timings.push_back({stage_name_, static_cast<std::uint64_t>(steps),
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count(), p});
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count(), p,
+                     sim_->diagnostics().neighbor_rebuilds - rebuilds_at_start_});
   done_before_ += steps;
   expected_[stage_] = steps;
   ++stage_;

@@ -77,6 +77,7 @@ class StageRunner {
   double done_before_ = 0;  // steps of the finished stages
   std::chrono::steady_clock::time_point stage_start_;
   PhaseTimes phases_at_start_;
+  std::uint64_t rebuilds_at_start_ = 0;
 };
 
 }  // namespace recoat::process
