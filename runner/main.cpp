@@ -231,6 +231,19 @@ int cmd_analyze(int argc, char** argv) {
   if (!window.empty() && std::sscanf(window.c_str(), "%lf:%lf,%lf:%lf", &o.window.x0, &o.window.x1, &o.window.y0,
                                      &o.window.y1) != 4)
     throw InvalidScene({{"--window", window, "X0:X1,Y0:Y1 in metres"}});
+  if (!window.empty()) {  // each resolution must tile the window, named by its flag
+    const double lx = o.window.x1 - o.window.x0, ly = o.window.y1 - o.window.y0;
+    std::ostringstream w;
+    w << lx << " m x " << ly << " m";
+    for (const auto& [flag, cell] : {std::pair<const char*, double>{"--ray-spacing", o.ray_spacing},
+                                     {"--profile-cell", o.profile_cell},
+                                     {"--bin-size", o.bin_size}})
+      if (lx > 0 && ly > 0 && (!divides_into_cells(lx, cell) || !divides_into_cells(ly, cell))) {
+        std::ostringstream v;
+        v << cell;
+        throw InvalidScene({{flag, v.str(), "a length dividing the window (" + w.str() + ") into whole cells"}});
+      }
+  }
   std::vector<Vec3> centres;
   std::vector<double> radii;
   const bool hdf5 = csv.size() > 3 && csv.substr(csv.size() - 3) == ".h5";

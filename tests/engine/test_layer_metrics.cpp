@@ -138,6 +138,7 @@ LayerMetricsOptions small_window() {
   LayerMetricsOptions o;
   o.window = {0.0, 400e-6, 0.0, 200e-6, 0.0};
   o.nominal_thickness = 150e-6;
+  o.profile_cell = 50e-6;  // one lattice sphere per profile cell: z_int is the same in every cell
   return o;
 }
 

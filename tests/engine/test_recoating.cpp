@@ -123,6 +123,7 @@ TEST(Recoating, MetricsThatCannotTileTheWindowAreRefusedBeforeTheRun) {
   s.metrics.profile_cell = s.metrics.ray_spacing / 2;  // divides the window, but holds no ray
   EXPECT_EQ(fields_of(s), std::vector<std::string>{"metrics.profile_cell"});
   s = small_bed();
+  s.metrics.profile_cell = 50e-6;
   s.metrics.ray_spacing = 20e-6;  // 2.5 rays per 50 um cell: allowed (each ray in its centre's cell)
   EXPECT_TRUE(validate(s).empty());
   s = small_bed();

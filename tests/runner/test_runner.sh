@@ -26,7 +26,7 @@ with open(sys.argv[1], "w") as f:
             for i in range(8):
                 f.write(f"{25e-6 + 50e-6 * i},{25e-6 + 50e-6 * j},{25e-6 + 50e-6 * k},{25e-6}\n")
 PY
-"$recoat" analyze "$tmp/lattice.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 -o "$tmp/out" > /dev/null
+"$recoat" analyze "$tmp/lattice.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 --profile-cell 50e-6 -o "$tmp/out" > /dev/null
 /usr/bin/python3 - "$tmp/out/metrics.json" <<'PY'
 import json, math, sys
 m = json.load(open(sys.argv[1]))
@@ -41,9 +41,10 @@ PY
 grep -v "^0.00017500000000000003,2.5e-05,0.000125," "$tmp/lattice.csv" > "$tmp/holed.csv"
 [ "$(wc -l < "$tmp/holed.csv")" = 96 ] || { echo "holed lattice: expected 95 spheres"; exit 1; }
 for v in "cell50 --profile-cell 50e-6" "cell200 --profile-cell 200e-6" "bin50 --bin-size 50e-6" \
-         "bin200 --bin-size 200e-6" "ray20 --ray-spacing 20e-6" "ray2 --ray-spacing 2e-6"; do
+         "bin200 --bin-size 200e-6" "ray20 --ray-spacing 20e-6 --profile-cell 100e-6" \
+         "ray2 --ray-spacing 2e-6 --profile-cell 100e-6"; do
   set -- $v
-  "$recoat" analyze "$tmp/holed.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 "$2" "$3" -o "$tmp/$1" > /dev/null
+  "$recoat" analyze "$tmp/holed.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 "${@:2}" -o "$tmp/$1" > /dev/null
 done
 /usr/bin/python3 - "$tmp" <<'PY'
 import json, sys
@@ -60,6 +61,11 @@ for bad in "--profile-cell 0" "--bin-size -1e-4" "--ray-spacing abc" "--profile-
   fi
   case "$err" in *"$1 = $2"*"allowed: a length in metres"*) ;; *) echo "analyze $bad: unclear error: $err"; exit 1 ;; esac
 done
+# A resolution that does not tile the window is refused by its flag before any measuring.
+if err=$("$recoat" analyze "$tmp/holed.csv" --nominal-thickness 150e-6 --window 0:400e-6,0:200e-6 --profile-cell 30e-6 -o "$tmp/bad" 2>&1); then
+  echo "analyze accepted a 30 um profile cell on a 400 um window"; exit 1
+fi
+case "$err" in *"--profile-cell = 3e-05"*"dividing the window (0.0004 m x 0.0002 m) into whole cells"*) ;; *) echo "analyze: unclear error: $err"; exit 1 ;; esac
 [ -z "$(find "$tmp/out" -name '.*.tmp')" ] || { echo "temporary files left behind"; exit 1; }
 echo "runner CLI checks passed"
 # The custom kind end to end: a head-on collision rebounds at e_eff = 0.472 (model.md section 3).

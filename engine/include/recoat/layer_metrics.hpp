@@ -26,10 +26,11 @@ struct LayerMetricsOptions {
   // 2.5 um, the paper's voxel size, puts a ray within 1.8 um of every apex, so the highest ray
   // on the smallest (10 um) sphere is within 0.2 um of its top.
   double ray_spacing = 2.5e-6;
-  // z_int is the highest ray in each cell of this size (Delta_SR,int). The paper gives no value:
-  // 50 um = d_max,0 holds about one surface particle per cell, so z_int follows the tops of the
-  // surface particles rather than the gaps between them.
-  double profile_cell = 50e-6;
+  // z_int is the highest ray in each cell of this size (Delta_SR,int). The paper gives no value;
+  // 12.5 um is calibrated on paper-scale runs against its statements for gamma = 0 and 4 gamma_0
+  // (studies/meier2019/README.md: t/t0 0.91, std z_int 0.21 d_max,0, <Phi_t> 0.58 at gamma = 0,
+  // the paper's ~0.90, ~0.20 and almost 0.60); 50 um reads t/t0 0.98 and std z_int 0.12 there.
+  double profile_cell = 12.5e-6;
   double bin_size = 100e-6;          // Delta_PF [m]
   double sublayer_thickness = 50e-6; // d_max,0 [m]: sub-layers [0, d], [d, 2d], ...
   double empty_bin_threshold = 0.01; // a bin with Phi_t below this is a blank spot
