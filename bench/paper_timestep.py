@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Is a larger time-step factor free at the paper's scale? (issue 16, lever 1)
 
-    python3 bench/paper_timestep.py RECOAT [RESULTS_DIR] [--cells 10e-6,50e-6] [-o summary.md]
+    python3 bench/paper_timestep.py RECOAT [RESULTS_DIR] [--cells 12.5e-6,50e-6] [-o summary.md]
 
 RESULTS_DIR (default bench/results/paper-timestep) holds run folders named gG-sS-fF (studies/run_local.py:
 gamma = G gamma_0, powder seed S, time-step factor F). Every run's final particles are re-measured with
@@ -75,6 +75,7 @@ def summarize(runs, cells):
     factors = sorted({f for _, f in by})
     ref_factor = factors[0]
     verdict = {f: True for f in factors[1:]}
+    unpaired = {f: [] for f in factors[1:]}  # gammas with fewer than 2 paired seeds: no verdict there
     worst = {f: (0.0, "") for f in factors[1:]}
     out.append("Cost: mean steps and wall time per run (1 thread; pauses for other measurements taken out).\n")
     out.append("| gamma / gamma_0 | factor | seeds | steps | wall time [s] | peak overlap / r | lost |")
@@ -112,15 +113,20 @@ def summarize(runs, cells):
                     d = [mine[s]["by_cell"][cell][key] - ref[s]["by_cell"][cell][key] for s in mine if s in ref]
                     if not d:
                         cols.append("- | -")
+                        if g not in unpaired[f]:
+                            unpaired[f].append(g)
                         continue
                     bias = statistics.mean(d)
                     se = sd(d) / len(d) ** 0.5
                     # The better-known floor judges: the pooled one where there is one.
                     judge = pooled if pooled == pooled else floor
                     ratio = abs(bias) / judge if judge > 0 else float("nan")
-                    if not ratio < 1:
+                    if len(d) < 2:
+                        if g not in unpaired[f]:
+                            unpaired[f].append(g)
+                    elif not ratio < 1:
                         verdict[f] = False
-                    if ratio > worst[f][0]:
+                    if len(d) >= 2 and ratio > worst[f][0]:
                         worst[f] = (ratio, f"{label} at {g:g} gamma_0, {cell * 1e6:g} um cells")
                     se_text = fmt.format(se).lstrip("+") if se == se else "n/a"
                     cols.append(f"{fmt.format(bias)} +- {se_text} ({len(d)}) | {ratio:.2f}")
@@ -128,8 +134,10 @@ def summarize(runs, cells):
                            f"{pooled:.4f} | " + " | ".join(cols) + " |")
     out.append("")
     for f in factors[1:]:
-        out.append(f"- factor {f:g}: {'|bias| below the pooled floor everywhere' if verdict[f] else 'fails'}; worst "
-                   f"{worst[f][0]:.2f} of the floor ({worst[f][1]}).")
+        out.append(f"- factor {f:g}: {'|bias| below the pooled floor wherever 2 or more seeds pair' if verdict[f] else 'fails'}; "
+                   f"worst {worst[f][0]:.2f} of the floor ({worst[f][1]})"
+                   + (f"; not judged at gamma / gamma_0 = {', '.join(f'{g:g}' for g in unpaired[f])} (fewer than 2 paired seeds)."
+                      if unpaired[f] else "."))
     return "\n".join(out) + "\n"
 
 
@@ -137,7 +145,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("recoat")
     ap.add_argument("results", nargs="?", default=os.path.join(HERE, "results", "paper-timestep"))
-    ap.add_argument("--cells", default="10e-6,50e-6")
+    ap.add_argument("--cells", default="12.5e-6,50e-6")
     ap.add_argument("-o", "--out")
     a = ap.parse_args()
     cells = [float(c) for c in a.cells.split(",")]

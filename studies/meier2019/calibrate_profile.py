@@ -4,12 +4,16 @@ states neither its ray spacing Delta_SR nor its profile cell Delta_SR,int, so th
 t / t0, std z_int and <Phi_t> depend on them, run by run, without simulating again.
 
     python3 studies/meier2019/calibrate_profile.py RECOAT RUNS_DIR [RUNS_DIR ...] -o OUT.csv
-        [--cells 2.5e-6,5e-6,10e-6,20e-6,50e-6] [--rays 2.5e-6] [--names g0-,g4-]
+        [--cells 2.5e-6,5e-6,10e-6,12.5e-6,20e-6,50e-6] [--rays 2.5e-6] [--names g0-,g4-] [--summary]
 
 Each run folder holds spec.json and particles.csv.gz (studies/run_local.py keeps them). The
 window, floor (-t0) and period are the run's own, as the engine measured it (metrics.window, or
-0.2-0.8 of the bed; the bed's width, periodic). Prints a table; -o writes every number as CSV.
+0.2-0.8 of the bed; the bed's width, periodic). Prints a table; -o writes every number as CSV;
+--summary prints instead, per surface energy and cell, the mean +- std over the runs against the
+paper's statements, and a misfit: the root-mean-square relative miss of every statement a cell
+misses (an inequality that holds counts zero), with and without the 4 gamma_0 layer height.
 """
+import statistics
 import argparse
 import csv
 import gzip
@@ -46,7 +50,8 @@ def main():
     ap.add_argument("recoat")
     ap.add_argument("runs", nargs="+", help="folders of run folders")
     ap.add_argument("-o", "--out")
-    ap.add_argument("--cells", default="2.5e-6,5e-6,10e-6,20e-6,50e-6")
+    ap.add_argument("--cells", default="2.5e-6,5e-6,10e-6,12.5e-6,20e-6,50e-6")
+    ap.add_argument("--summary", action="store_true")
     ap.add_argument("--rays", default="2.5e-6")
     ap.add_argument("--names", default="", help="only runs whose names start with one of these prefixes")
     a = ap.parse_args()
@@ -82,11 +87,54 @@ def main():
             w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
             w.writeheader()
             w.writerows(rows)
+    if a.summary:
+        print(summary(rows))
+        return
     print("| run | ray [um] | cell [um] | t/t0 | std z_int / d_max0 | <Phi_t> | std Phi_t |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['run']} | {1e6 * r['ray_spacing']:g} | {1e6 * r['profile_cell']:g} | {r['t_over_t0']:.3f} | "
               f"{r['std_z_int_over_dmax0']:.3f} | {r['phi_t_mean']:.3f} | {r['phi_t_std']:.3f} |")
+
+
+# The paper's statements at t0 = 3 d_max,0 (section 3): (gamma / gamma_0, quantity, kind, value).
+STATEMENTS = [(0, "t_over_t0", "about", 0.90), (0, "std_z_int_over_dmax0", "about", 0.20), (0, "phi_t_mean", "about", 0.59),
+              (4, "t_over_t0", "about", 0.70), (4, "std_z_int_over_dmax0", "above", 0.60), (4, "phi_t_mean", "below", 0.40),
+              (4, "phi_t_std", "about", 0.075)]
+
+
+def summary(rows):
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["surface_energy"] / 1e-4, r["ray_spacing"], r["profile_cell"]), []).append(r)
+    keys = ["t_over_t0", "std_z_int_over_dmax0", "phi_t_mean", "phi_t_std"]
+
+    def ms(rs, k):
+        v = [r[k] for r in rs]
+        return statistics.mean(v), (statistics.stdev(v) if len(v) > 1 else float("nan"))
+
+    out = ["| gamma / gamma_0 | ray [um] | cell [um] | runs | t/t0 | std z_int / d_max,0 | <Phi_t> | std Phi_t |",
+           "|---|---|---|---|---|---|---|---|"]
+    for (g, ray, cell), rs in sorted(groups.items()):
+        cols = []
+        for k in keys:
+            m, s = ms(rs, k)
+            cols.append(f"{m:.3f} +- {s:.3f}" if s == s else f"{m:.3f}")
+        out.append(f"| {g:g} | {ray * 1e6:g} | {cell * 1e6:g} | {len(rs)} | " + " | ".join(cols) + " |")
+    out += ["", "| cell [um] | misfit, every statement | misfit without the 4 gamma_0 height |", "|---|---|---|"]
+    for cell in sorted({c for _, _, c in groups}):
+        misses = []
+        for g, k, kind, value in STATEMENTS:
+            rs = [r for (gg, _, c), v in groups.items() if c == cell and abs(gg - g) < 1e-9 for r in v]
+            if not rs:
+                continue
+            m = statistics.mean(r[k] for r in rs)
+            ok = (kind == "above" and m > value) or (kind == "below" and m < value)
+            misses.append(((g, k), 0.0 if ok else (m - value) / value))
+        rms = lambda xs: (sum(x * x for x in xs) / len(xs)) ** 0.5 if xs else float("nan")  # noqa: E731
+        out.append(f"| {cell * 1e6:g} | {rms([x for _, x in misses]):.3f} | "
+                   f"{rms([x for key, x in misses if key != (4, 't_over_t0')]):.3f} |")
+    return "\n".join(out)
 
 
 if __name__ == "__main__":
