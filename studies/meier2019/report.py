@@ -23,7 +23,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from study import GAMMA0, SWEEPS, flatten  # noqa: E402  (one list of sweeps)
+from study import GAMMA0, SWEEPS, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
 FIELDS = ["contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
@@ -41,14 +41,7 @@ def get(doc, path, default=None):
 
 def load(results):
     runs = []
-    root = os.path.join(results, "runs")
-    for sha in sorted(os.listdir(root)) if os.path.isdir(root) else []:
-        folder = os.path.join(root, sha)
-        if not os.path.exists(os.path.join(folder, "metrics.json")):
-            continue
-        spec = json.load(open(os.path.join(folder, "spec.json")))
-        m = json.load(open(os.path.join(folder, "metrics.json")))
-        job = json.load(open(os.path.join(folder, "job.json"))) if os.path.exists(os.path.join(folder, "job.json")) else {}
+    for sha, spec, m, job in saved_runs(os.path.join(results, "runs")):
         t0 = get(spec, "bed.nominal_thickness", 150e-6)
         subl = m.get("sublayers", [])
         runs.append({

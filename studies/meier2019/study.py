@@ -79,23 +79,29 @@ def csv_cell(s):
     return s if not any(c in s for c in ',"\n') else '"' + s.replace('"', '""') + '"'
 
 
+def saved_runs(runs_dir):
+    """(spec SHA-256, spec, metrics, job record) of every finished run in runs_dir, in SHA order."""
+    for sha in sorted(os.listdir(runs_dir)) if os.path.isdir(runs_dir) else []:
+        folder = os.path.join(runs_dir, sha)
+        if not os.path.exists(os.path.join(folder, "metrics.json")):
+            continue  # still being saved
+        job_path = os.path.join(folder, "job.json")
+        yield (sha, json.load(open(os.path.join(folder, "spec.json"))), json.load(open(os.path.join(folder, "metrics.json"))),
+               json.load(open(job_path)) if os.path.exists(job_path) else {})
+
+
 def seed_csv(path, vary):
     """results/SWEEP.csv from the runs kept in results/runs/ (recoat-client keeps the rows whose
     spec_sha256 is one of this sweep's combinations and ignores the others)."""
     rows = []
-    for sha in sorted(os.listdir(RUNS)) if os.path.isdir(RUNS) else []:
-        folder = os.path.join(RUNS, sha)
-        if not os.path.exists(os.path.join(folder, "metrics.json")):
-            continue
-        job = json.load(open(os.path.join(folder, "job.json")))
-        spec = json.load(open(os.path.join(folder, "spec.json")))
+    for sha, spec, metrics, job in saved_runs(RUNS):
         row = {"job": job["id"], "state": "succeeded", "spec_sha256": sha}
         for field, _ in vary:
             node = spec
             for k in field.split("."):
                 node = node.get(k, {}) if isinstance(node, dict) else {}
             row[field] = json.dumps(node) if node != {} else ""
-        flatten(json.load(open(os.path.join(folder, "metrics.json"))), "", row)
+        flatten(metrics, "", row)
         rows.append(row)
     columns = ["job"] + [f for f, _ in vary] + ["state", "spec_sha256"]
     extra = sorted({k for r in rows for k in r} - set(columns))
