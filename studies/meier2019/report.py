@@ -8,6 +8,8 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
                            wall time and steps;
   results/statements.md    every number the paper states in its section 3, the paper's value, ours
                            (mean +- seed std where there are seeds) and a verdict;
+  results/sensitivity.md   the tier-3 runs (rolling resistance, the 4 gamma_0 suspects) against the
+                           reference at their gamma;
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
                            gamma / gamma_0, one line per variation, error bars over seeds.
 A run belongs to the sweep its spec is named after (study.py names each sweep's base spec
@@ -26,8 +28,10 @@ sys.path.insert(0, HERE)
 from study import GAMMA0, SWEEPS, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
-FIELDS = ["contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
-          "bed.nominal_thickness", "blade.speed", "blade.surface_energy", "substrate.surface_energy", "substrate.friction"]
+FIELDS = ["kind", "contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
+          "bed.nominal_thickness", "blade.speed", "blade.surface_energy", "substrate.surface_energy", "substrate.friction",
+          "contact.rolling.law", "contact.rolling.viscous_coefficient", "contact.rolling.friction", "powder.particles",
+          "process.settle_speed"]
 
 
 def get(doc, path, default=None):
@@ -41,7 +45,16 @@ def get(doc, path, default=None):
 
 def load(results):
     runs = []
+    nan = float("nan")
     for sha, spec, m, job in saved_runs(os.path.join(results, "runs")):
+        if spec.get("kind") == "packing":  # a settled bed: no layer, one bulk packing fraction
+            runs.append({
+                "sha": sha, "sweep": spec.get("name", "").removeprefix("meier2019-"), "spec": spec, "metrics": m,
+                "gamma": get(spec, "contact.surface_energy", 0.0) / GAMMA0, "seed": get(spec, "powder.seed", 1),
+                "t0": nan, "phi": nan, "phi_std": nan, "phi_t0": nan, "t_over_t0": nan, "z": nan, "z_std": nan,
+                "empty": nan, "reservoir": nan, "sublayers": [], "bulk": m["bulk_packing_fraction"],
+                "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"]})
+            continue
         t0 = get(spec, "bed.nominal_thickness", 150e-6)
         subl = m.get("sublayers", [])
         runs.append({
@@ -52,7 +65,7 @@ def load(results):
             "t_over_t0": m["layer_height"]["mean_over_nominal"], "z": m["layer_height"]["mean"] / D_MAX0,
             "z_std": m["layer_height"]["std"] / D_MAX0, "empty": m.get("empty_bin_fraction", 0.0),
             "reservoir": m.get("reservoir_packing_fraction", float("nan")),
-            "sublayers": [s["packing_fraction"] for s in subl],
+            "sublayers": [s["packing_fraction"] for s in subl], "bulk": nan,
             "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"]})
     return runs
 
@@ -140,6 +153,10 @@ def statements(runs):
     for g, paper in ((0, 0.62), (4, 0.54)):
         s = stat(ref(g), "reservoir")
         add(f"packing after settling (reservoir), {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
+    for g, paper in ((0, 0.62), (4, 0.54)):
+        s = stat(pick(runs, "bulk-packing", g), "bulk")
+        add(f"bulk packing after settling (deep bed, middle half), {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s,
+            about(s, paper))
     for g, paper in ((0, 0.61), (4, 0.46)):
         s = stat(ref(g), "sublayers", 1)
         add(f"densest sub-layer [d, 2d], {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
@@ -218,6 +235,24 @@ def statements(runs):
         rows.append((f"{label}: <Phi_t> change small, within the seed spread (gamma < 4 gamma_0)", "within spread",
                      ", ".join(f"{g:g}: {d:+.3f} (2 sd {s:.3f})" for g, d, s in diffs) or "not run yet",
                      "-" if len(diffs) < 3 else ("holds" if all(abs(d) <= s for _, d, s in diffs) else "does not hold")))
+    return rows
+
+
+def sensitivity(runs):
+    """Tier 3 (rolling resistance, the 4 gamma_0 suspects): each run against the reference at its gamma,
+    as (text, ours, reference mean +- seed std, shift in reference seed std) per metric."""
+    rows = []
+    for sweep, tier, changes, vary, *_ in SWEEPS:
+        if tier != 3:
+            continue
+        for r in sorted(pick(runs, sweep), key=lambda r: (r["gamma"], json.dumps([get(r["spec"], f) for f, _ in vary]))):
+            varied = ", ".join(f"{f} = {get(r['spec'], f)}" for f, _ in vary if f != "contact.surface_energy")
+            cells = []
+            for key, fmt in (("phi", "{:.3f}"), ("t_over_t0", "{:.3f}"), ("z_std", "{:.3f}"), ("phi_std", "{:.4f}")):
+                ref = stat(pick(runs, "reference", r["gamma"]), key)
+                shift = (r[key] - ref.mean) / ref.sd if ref.n > 1 and ref.sd > 0 else float("nan")
+                cells.append(fmt.format(r[key]) + (f" ({shift:+.1f} sd)" if shift == shift else ""))
+            rows.append((sweep, f"{r['gamma']:g}", varied, *cells))
     return rows
 
 
@@ -309,6 +344,12 @@ def main():
         f.write("| the paper states | paper | recoat | verdict |\n|---|---|---|---|\n")
         for text, paper, ours, verdict in rows:
             f.write(f"| {text} | {paper} | {ours} | {verdict} |\n")
+    with open(os.path.join(a.results, "sensitivity.md"), "w") as f:
+        f.write("Each run against the reference sweep at its gamma (shift in units of the reference's seed std).\n\n"
+                "| sweep | gamma / gamma_0 | varied | <Phi_t> | t / t0 | std z_int / d_max,0 | std Phi_t |\n"
+                "|---|---|---|---|---|---|---|\n")
+        for row in sensitivity(runs):
+            f.write("| " + " | ".join(row) + " |\n")
     made = figures(runs, a.figures)
     held = sum(1 for r in rows if r[3] == "holds")
     open_ = sum(1 for r in rows if r[3] == "-")

@@ -31,13 +31,16 @@ RUNS = os.path.join(RESULTS, "runs")
 GAMMA0 = 1e-4  # [J/m^2]
 GAMMAS = [0.0, 0.25 * GAMMA0, GAMMA0, 4 * GAMMA0]
 REFERENCE = os.path.join(ROOT, "examples", "paper-reference.json")
+DEEP_BED = os.path.join(ROOT, "examples", "deep-bed.json")  # the packing kind: bulk packing far from any wall
 
 
 def gammas(values):
     return ",".join(repr(g) for g in values)
 
 
-# name, tier, base spec changes (on examples/paper-reference.json), --vary arguments
+# name, tier, base spec changes, --vary arguments[, base spec]. The base is examples/paper-reference.json
+# (or --base) unless a fifth entry names another. Tier 1 and 2 are the paper's runs; tier 3 the
+# sensitivities the paper leaves open (rolling resistance) and the suspects for the 4 gamma_0 height.
 SWEEPS = [
     ("reference", 1, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("friction-1.5x", 2, {"contact.friction": 0.6}, [("contact.surface_energy", gammas(GAMMAS))]),
@@ -53,6 +56,19 @@ SWEEPS = [
     (f"substrate-{label}", 2, {"blade.surface_energy": 0.0, "contact.surface_energy": g},
      [("substrate.surface_energy", gammas(sorted({g / 2, g / 4, 0.0}, reverse=True))), ("substrate.friction", "0.4,0.8")])
     for label, g in (("0", 0.0), ("0.25g0", 0.25 * GAMMA0), ("g0", GAMMA0), ("4g0", 4 * GAMMA0))
+] + [
+    # The bulk packing the paper compares with Yang (2000): a settled bed ~1.7 mm deep, read in its middle half.
+    ("bulk-packing", 2, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")], DEEP_BED),
+    # Rolling resistance, unknown in the paper (docs/model.md 14.1): the viscous law over 4C's range of
+    # eta_R (2e-4 to 6e-4 s) and the spring law over mu_R 0.05-0.2, on gamma_0 and 4 gamma_0, for every surface.
+    ("rolling-viscous", 3, {"contact.rolling.law": "viscous"},
+     [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
+    ("rolling-spring", 3, {"contact.rolling.law": "spring"},
+     [("contact.rolling.friction", "0.05,0.1,0.2"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
+    # Suspects for the thin 4 gamma_0 layer: a deeper reservoir (the dose stays 1.5 layer volumes above
+    # the bed edges) and a stricter settle criterion before the blade moves.
+    ("reservoir-depth-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("powder.particles", "31500,42000")]),
+    ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
 ]
 
 
@@ -175,9 +191,10 @@ def main():
     ap.add_argument("command", choices=["run", "list"])
     ap.add_argument("--server", default="")
     ap.add_argument("--only", default="")
-    ap.add_argument("--tier", default="all", choices=["1", "2", "all"])
+    ap.add_argument("--tier", default="all", choices=["1", "2", "3", "all"])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--base", default=REFERENCE, help="the spec every sweep changes (default: the paper's reference)")
+    ap.add_argument("--base", default=REFERENCE, help="the spec every recoating sweep changes (default: the paper's reference)")
+    ap.add_argument("--deep-bed", default=DEEP_BED, help="the packing spec of the bulk-packing sweep (default: examples/deep-bed.json)")
     ap.add_argument("--results", default=os.path.join(HERE, "results"))
     ap.add_argument("--data", default=os.path.join(HERE, ".data"), help="the local server's data folder")
     a = ap.parse_args()
@@ -185,7 +202,7 @@ def main():
     sweeps = [s for s in SWEEPS if (a.tier == "all" or str(s[1]) == a.tier) and (not a.only or s[0] in a.only.split(","))]
     os.makedirs(RUNS, exist_ok=True)
     if a.command == "list":
-        for name, tier, changes, vary in sweeps:
+        for name, tier, changes, vary, *_ in sweeps:
             n = 1
             for _, values in vary:
                 n *= len(values.split(","))
@@ -213,8 +230,8 @@ def main():
     collector.start()
     rc = 0
     try:
-        for name, tier, changes, vary in sweeps:
-            base = json.load(open(a.base))
+        for name, tier, changes, vary, *base_path in sweeps:
+            base = json.load(open(a.deep_bed if base_path == [DEEP_BED] else base_path[0] if base_path else a.base))
             base["name"] = f"meier2019-{name}"
             base.pop("description", None)
             for path, value in changes.items():

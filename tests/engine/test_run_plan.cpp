@@ -2,7 +2,9 @@
 // it plans; the recoating plan is tested with the process in test_recoating.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "recoat/custom_run.hpp"
 #include "recoat/packing_run.hpp"
@@ -24,6 +26,22 @@ TEST(RunPlan, PackingPlanBoundsASettleThatNeverSettles) {
   EXPECT_GE(double(r.steps), std::floor(s.max_settle_time / plan.time_step));
   EXPECT_LE(double(r.steps), plan.max_steps);
   EXPECT_LE(r.simulated_time, plan.max_simulated_time);
+}
+
+// A powder placed at rest on its grid is slow before it falls: progress starts at 0 (it once
+// read 99 % from the first report to the last) and climbs as the fallen powder calms down.
+TEST(RunPlan, PackingProgressStartsAtZeroAndClimbsAsThePowderSettles) {
+  PackingSpec s;
+  s.particles = 200;
+  s.box_length = s.box_width = 0.3e-3;
+  std::vector<double> seen;
+  const PackingResult r = run_packing(s, [&](double f) { seen.push_back(f); return true; });
+  ASSERT_TRUE(r.warnings.empty());
+  ASSERT_GE(seen.size(), 3u);
+  EXPECT_EQ(seen.front(), 0.0);
+  EXPECT_EQ(seen.back(), 1.0);
+  // Somewhere on the way it read neither "not begun" nor "done".
+  EXPECT_TRUE(std::any_of(seen.begin(), seen.end(), [](double f) { return f > 0.05 && f < 0.95; }));
 }
 
 TEST(RunPlan, CustomPlanIsTheRunsOwnStepCount) {

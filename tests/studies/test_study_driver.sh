@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# studies/meier2019/study.py end to end on the tiny spec: the tier-1 sweep (4 surface energies x
-# 3 seeds) through a real recoat-server and recoat-client sweep; every run saved with its
+# studies/meier2019/study.py end to end on the tiny specs: the tier-1 sweep (4 surface energies x
+# 3 seeds) and the bulk-packing sweep (a packing kind, the same 12) through a real recoat-server
+# and recoat-client sweep; every run saved with its
 # particles as it lands; then, as on a new machine (no server data), the same command submits
 # nothing and rebuilds the same table from the committed runs alone.
 set -euo pipefail
@@ -8,16 +9,23 @@ build=$1 root=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 study=(/usr/bin/python3 "$root/studies/meier2019/study.py" run --build "$build" --base "$root/tests/server/tiny.json"
-       --results "$tmp/results" --only reference)
+       --deep-bed "$root/tests/studies/tiny-deep-bed.json" --results "$tmp/results" --only reference,bulk-packing)
 "${study[@]}" --data "$tmp/data1" > "$tmp/first.log" 2>&1 || { cat "$tmp/first.log"; exit 1; }
 /usr/bin/python3 - "$tmp/results" <<'PY'
 import csv, gzip, json, os, sys
 res = sys.argv[1]
 rows = list(csv.DictReader(open(os.path.join(res, "reference.csv"))))
 assert len(rows) == 12 and all(r["state"] == "succeeded" for r in rows), rows
+bulk = list(csv.DictReader(open(os.path.join(res, "bulk-packing.csv"))))
+assert len(bulk) == 12 and all(r["state"] == "succeeded" for r in bulk), bulk
 runs = sorted(os.listdir(os.path.join(res, "runs")))
-assert sorted(r["spec_sha256"] for r in rows) == runs, (runs, [r["spec_sha256"] for r in rows])
-for sha in runs:
+assert sorted(r["spec_sha256"] for r in rows + bulk) == runs, (runs, [r["spec_sha256"] for r in rows + bulk])
+for r in bulk:
+    d = os.path.join(res, "runs", r["spec_sha256"])
+    m = json.load(open(os.path.join(d, "metrics.json")))
+    assert json.load(open(os.path.join(d, "spec.json")))["kind"] == "packing" and 0.3 < m["bulk_packing_fraction"] < 0.7, m
+    assert len(gzip.open(os.path.join(d, "particles.csv.gz"), "rt").read().splitlines()) == 151
+for sha in (r["spec_sha256"] for r in rows):
     d = os.path.join(res, "runs", sha)
     m = json.load(open(os.path.join(d, "metrics.json")))
     spec = json.load(open(os.path.join(d, "spec.json")))
@@ -27,7 +35,7 @@ for sha in runs:
     row = next(r for r in rows if r["spec_sha256"] == sha)
     assert float(row["contact.surface_energy"]) == spec["contact"]["surface_energy"], (row, spec)
     assert float(row["packing_fraction.mean"]) == m["packing_fraction"]["mean"]
-print("first run: 12 runs saved")
+print("first run: 24 runs saved")
 PY
 # The report rebuilds its tables and figures from the saved runs alone.
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" > "$tmp/report.log" 2>&1 \
@@ -36,22 +44,28 @@ PY
 import csv, os, statistics, sys
 res, figs = sys.argv[1:3]
 rows = list(csv.DictReader(open(os.path.join(res, "all-runs.csv"))))
-assert len(rows) == 12 and {r["sweep"] for r in rows} == {"reference"}, [r["sweep"] for r in rows]
+assert len(rows) == 24 and {r["sweep"] for r in rows} == {"reference", "bulk-packing"}, [r["sweep"] for r in rows]
 table = open(os.path.join(res, "statements.md")).read().splitlines()
 # The gamma 0 <Phi_t> row is the mean and seed std of the three gamma 0 runs of the CSV.
-phi0 = [float(r["packing_fraction.mean"]) for r in rows if float(r["contact.surface_energy"]) == 0.0]
+phi0 = [float(r["packing_fraction.mean"]) for r in rows if r["sweep"] == "reference" and float(r["contact.surface_energy"]) == 0.0]
 assert len(phi0) == 3, phi0
 row = next(l for l in table if l.startswith("| <Phi_t>, gamma 0 "))
 want = f"{statistics.mean(phi0):.3f} +- {statistics.stdev(phi0):.3f} (3 seeds)"
 assert want in row, (want, row)
 assert sum(1 for l in table if l.startswith("| ")) > 30, len(table)
+# The deep-bed row is the bulk packing of the three gamma 0 packing runs.
+bulk0 = [float(r["bulk_packing_fraction"]) for r in rows if r["sweep"] == "bulk-packing" and float(r["contact.surface_energy"]) == 0.0]
+row = next(l for l in table if l.startswith("| bulk packing after settling (deep bed, middle half), gamma 0 "))
+want = f"{statistics.mean(bulk0):.3f} +- {statistics.stdev(bulk0):.3f} (3 seeds)"
+assert len(bulk0) == 3 and want in row, (want, row)
+assert os.path.exists(os.path.join(res, "sensitivity.md"))
 assert os.path.getsize(os.path.join(figs, "reference.png")) > 10000
 print("report: all-runs.csv, statements.md and the reference figure rebuilt from the runs")
 PY
 cp "$tmp/results/reference.csv" "$tmp/first.csv"
 rm -rf "$tmp/data1"  # a new machine: the server knows no job
 "${study[@]}" --data "$tmp/data2" > "$tmp/second.log" 2>&1 || { cat "$tmp/second.log"; exit 1; }
-[ "$(grep -c '^kept ' "$tmp/second.log")" = 12 ] || { cat "$tmp/second.log"; echo "not every run was kept"; exit 1; }
+[ "$(grep -c '^kept ' "$tmp/second.log")" = 24 ] || { cat "$tmp/second.log"; echo "not every run was kept"; exit 1; }
 if grep -q '"to":"queued"' "$tmp/data2/server.log"; then echo "the resumed study submitted a job"; exit 1; fi
 /usr/bin/python3 - "$tmp/first.csv" "$tmp/results/reference.csv" <<'PY'
 import csv, sys

@@ -76,12 +76,14 @@ void StageRunner::settle(const char* name, double speed, double max_time, double
   begin();
   const std::uint64_t at_start = sim_->steps_done();
   const auto limit = static_cast<std::uint64_t>(max_time / sim_->time_step());
-  const double start = std::max(rms_speed(*sim_, density), 10 * speed);
+  double peak = std::max(rms_speed(*sim_, density), 10 * speed);
   for (std::uint64_t done = 0;; done += kSettleChunk) {
     const double v = rms_speed(*sim_, density);
-    // Progress: the rms speed's way down to `speed` on a log scale (it rises while the powder
-    // falls, so the fraction can step back).
-    report(name, std::log(start / std::max(v, speed)) / std::log(start / speed));
+    // Progress: the rms speed's way down from its peak so far to `speed`, on a log scale. A
+    // powder placed at rest (a fresh grid) is slow before it has fallen, so the first report is
+    // 0, not "settled"; while the powder falls the peak rises with it and the fraction stays low.
+    peak = std::max(peak, v);
+    report(name, done == 0 ? 0.0 : std::log(peak / std::max(v, speed)) / std::log(peak / speed));
     if (v < speed && done > 0) break;
     if (done >= limit) {
       warnings.push_back(std::string(name) + ": not settled after max_settle_time (rms speed " + std::to_string(v) + " m/s)");
