@@ -202,11 +202,15 @@ def main():
     sweeps = [s for s in SWEEPS if (a.tier == "all" or str(s[1]) == a.tier) and (not a.only or s[0] in a.only.split(","))]
     os.makedirs(RUNS, exist_ok=True)
     if a.command == "list":
+        done = {}
+        for _, spec, _, _ in saved_runs(RUNS):
+            done[spec.get("name", "")] = done.get(spec.get("name", ""), 0) + 1
         for name, tier, changes, vary, *_ in sweeps:
             n = 1
             for _, values in vary:
                 n *= len(values.split(","))
-            print(f"tier {tier}  {name:28s} {n:3d} runs  changes {changes}  vary {[f for f, _ in vary]}")
+            print(f"tier {tier}  {name:22s} {done.get('meier2019-' + name, 0):3d} of {n:3d} runs done  changes {changes}  "
+                  f"vary {[f for f, _ in vary]}")
         return
     proc = None
     url = a.server
