@@ -6,8 +6,8 @@ per figure against a recoat-server, resumable on any machine from what is commit
     python3 studies/meier2019/study.py list          # the sweeps and how many of their runs are done
 
 `run` starts a local recoat-server (build/server/recoat-server, data in studies/meier2019/.data,
-one job at a time on both cores) unless --server names one (a Slurm-backed server fans the
-sweeps out over a cluster). For each sweep it writes results/SWEEP.csv from the runs already in
+one job at a time on all cores, or --workers N at once) unless --server names one (a
+Slurm-backed server fans the sweeps out over a cluster). For each sweep it writes results/SWEEP.csv from the runs already in
 results/runs/ and calls `recoat-client sweep ... -o results/SWEEP.csv --resume`, so finished runs
 are kept and only missing ones are submitted. While a sweep runs, every job that succeeds is
 saved at once as results/runs/SPEC_SHA256/ (metrics.json, spec.json, job.json and the final
@@ -197,6 +197,8 @@ def main():
     ap.add_argument("--deep-bed", default=DEEP_BED, help="the packing spec of the bulk-packing sweep (default: examples/deep-bed.json)")
     ap.add_argument("--results", default=os.path.join(HERE, "results"))
     ap.add_argument("--data", default=os.path.join(HERE, ".data"), help="the local server's data folder")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="the local server's jobs at once (each gets cores / workers threads; 2 on 2 cores is ~10 %% more runs per hour)")
     a = ap.parse_args()
     RESULTS, RUNS = a.results, os.path.join(a.results, "runs")
     sweeps = [s for s in SWEEPS if (a.tier == "all" or str(s[1]) == a.tier) and (not a.only or s[0] in a.only.split(","))]
@@ -221,7 +223,7 @@ def main():
         if os.path.exists(port_file):
             os.remove(port_file)
         proc = subprocess.Popen([os.path.join(a.build, "server", "recoat-server"), "--port", "0", "--port-file", port_file,
-                                 "--data", data, "--workers", "1", "--max-particle-steps", "1e12"],
+                                 "--data", data, "--workers", str(a.workers), "--max-particle-steps", "1e12"],
                                 stdout=open(os.path.join(data, "server.log"), "a"), stderr=subprocess.STDOUT)
         for _ in range(200):
             if os.path.exists(port_file):
