@@ -12,8 +12,6 @@ at the default profile cell; the bias of sleeping is the mean over seeds of the 
 """
 import argparse
 import collections
-import gzip
-import json
 import os
 import re
 import shutil
@@ -22,8 +20,8 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "studies", "meier2019"))
-from calibrate_profile import measure  # noqa: E402
+sys.path.insert(0, HERE)
+from paper_timestep import measure_run  # noqa: E402  (one reader of a run folder)
 
 NAME = re.compile(r"^g([0-9.]+)-s([0-9]+)-f([0-9.]+)-(sleep|nosleep)$")
 METRICS = [("phi_t_mean", "<Phi_t>", "{:+.4f}"), ("phi_t_std", "std Phi_t", "{:+.4f}"),
@@ -49,16 +47,11 @@ def main():
             folder = os.path.join(a.results, name)
             if not m or not os.path.exists(os.path.join(folder, "metrics.json")):
                 continue
-            spec = json.load(open(os.path.join(folder, "spec.json")))
-            metrics = json.load(open(os.path.join(folder, "metrics.json")))
-            run = json.load(open(os.path.join(folder, "run.json")))
-            csv_path = os.path.join(work, "particles.csv")
-            with gzip.open(os.path.join(folder, "particles.csv.gz"), "rb") as src, open(csv_path, "wb") as dst:
-                shutil.copyfileobj(src, dst)
+            spec, metrics, run, by_cell = measure_run(a.recoat, folder, [a.cell], work)
             stages = metrics["run"].get("stages", [])
             row = {"steps": metrics["run"]["steps"], "wall": run["wall_time"] - (run.get("paused_seconds") or 0.0),
                    "forces": sum(s["forces"] for s in stages), "commit": run.get("commit", "")[:8],
-                   "m": measure(a.recoat, csv_path, spec, 2.5e-6, a.cell, work)}
+                   "m": by_cell[a.cell]}
             runs[(float(m.group(1)), float(m.group(3)), int(m.group(2)))][m.group(4)] = row
     finally:
         shutil.rmtree(work, ignore_errors=True)

@@ -34,6 +34,18 @@ METRICS = [("phi_t_mean", "<Phi_t>", "{:+.4f}"), ("phi_t_std", "std Phi_t", "{:+
            ("t_over_t0", "t/t0", "{:+.3f}"), ("std_z_int_over_dmax0", "std z_int/d_max0", "{:+.3f}")]
 
 
+def measure_run(recoat, folder, cells, work):
+    """A studies/run_local.py run folder: its spec, metrics and run record, and its final particles
+    re-measured at each profile cell (rays 2.5 um)."""
+    spec = json.load(open(os.path.join(folder, "spec.json")))
+    metrics = json.load(open(os.path.join(folder, "metrics.json")))
+    run = json.load(open(os.path.join(folder, "run.json")))
+    csv_path = os.path.join(work, "particles.csv")
+    with gzip.open(os.path.join(folder, "particles.csv.gz"), "rb") as src, open(csv_path, "wb") as dst:
+        shutil.copyfileobj(src, dst)
+    return spec, metrics, run, {cell: measure(recoat, csv_path, spec, 2.5e-6, cell, work) for cell in cells}
+
+
 def load_runs(root, recoat, cells):
     runs = []
     work = tempfile.mkdtemp(prefix="recoat-paper-timestep-")
@@ -43,18 +55,11 @@ def load_runs(root, recoat, cells):
             folder = os.path.join(root, name)
             if not m or not os.path.exists(os.path.join(folder, "metrics.json")):
                 continue
-            spec = json.load(open(os.path.join(folder, "spec.json")))
-            metrics = json.load(open(os.path.join(folder, "metrics.json")))
-            run = json.load(open(os.path.join(folder, "run.json")))
-            csv_path = os.path.join(work, "particles.csv")
-            with gzip.open(os.path.join(folder, "particles.csv.gz"), "rb") as src, open(csv_path, "wb") as dst:
-                shutil.copyfileobj(src, dst)
+            spec, metrics, run, by_cell = measure_run(recoat, folder, cells, work)
             row = {"name": name, "gamma": float(m.group(1)), "seed": int(m.group(2)), "factor": float(m.group(3)),
                    "steps": metrics["run"]["steps"], "wall_time": run["wall_time"] - run.get("paused_seconds", 0.0),
                    "lost": metrics["particles"]["lost"], "peak_overlap": metrics["run"]["peak_relative_overlap"],
-                   "by_cell": {}}
-            for cell in cells:
-                row["by_cell"][cell] = measure(recoat, csv_path, spec, 2.5e-6, cell, work)
+                   "by_cell": by_cell}
             runs.append(row)
             print(f"{name}: measured", file=sys.stderr, flush=True)
     finally:
