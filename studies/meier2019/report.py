@@ -11,7 +11,8 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
   results/sensitivity.md   the tier-3 runs (rolling resistance, the 4 gamma_0 suspects) against the
                            reference at their gamma;
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
-                           gamma / gamma_0, one line per variation, error bars over seeds.
+                           gamma / gamma_0, one line per variation, error bars over seeds; and
+                           bulk-packing.png, the settled packing against the paper's two values.
 A run belongs to the sweep its spec is named after (study.py names each sweep's base spec
 meier2019-SWEEP). Verdicts: an "about X" statement holds where the paper's X lies within ours
 +- max(2 seed std, 10 % of X); an inequality or a trend is checked as stated.
@@ -323,6 +324,29 @@ def figures(runs, outdir):
             path = os.path.join(outdir, f"{name}.png")
             fig.savefig(path, dpi=110)
             made.append(path)
+        plt.close(fig)
+    # The bulk packing of a deep settled bed (and the paper scene's reservoir) against the paper's two values.
+    bulk = [(i, stat(pick(runs, "bulk-packing", x), "bulk")) for i, x in enumerate(xs)]
+    reservoir = [(i, stat(pick(runs, "reference", x), "reservoir")) for i, x in enumerate(xs)]
+    if any(st.n for _, st in bulk):
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        for points, label in ((bulk, "deep bed, middle half (bulk-packing)"), (reservoir, "paper scene's reservoir (reference)")):
+            pts = [(i, st) for i, st in points if st.n]
+            if pts:
+                ax.errorbar([i for i, _ in pts], [st.mean for _, st in pts], yerr=[st.sd if st.sd == st.sd else 0.0 for _, st in pts],
+                            marker="o", capsize=3, label=label)
+        ax.plot([0, 3], [0.62, 0.54], "k*", markersize=11, label="paper (62 %, 54 %)")
+        ax.set_xticks(range(len(xs)))
+        ax.set_xticklabels(["0", "0.25", "1", "4"])
+        ax.set_xlabel("gamma / gamma_0")
+        ax.set_ylabel("packing fraction after settling")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        ax.set_title("Bulk packing after settling (error bars: seed std)", fontsize=10)
+        fig.tight_layout()
+        path = os.path.join(outdir, "bulk-packing.png")
+        fig.savefig(path, dpi=110)
+        made.append(path)
         plt.close(fig)
     return made
 
