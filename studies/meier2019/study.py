@@ -57,7 +57,7 @@ SWEEPS = [
      [("substrate.surface_energy", gammas(sorted({g / 2, g / 4, 0.0}, reverse=True))), ("substrate.friction", "0.4,0.8")])
     for label, g in (("0", 0.0), ("0.25g0", 0.25 * GAMMA0), ("g0", GAMMA0), ("4g0", 4 * GAMMA0))
 ] + [
-    # The bulk packing the paper compares with Yang (2000): a settled bed ~1.7 mm deep, read in its middle half.
+    # The bulk packing the paper compares with Yang (2000): a settled bed ~1 mm deep, read in its middle half.
     ("bulk-packing", 2, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")], DEEP_BED),
     # Rolling resistance, unknown in the paper (docs/model.md 14.1): the viscous law over 4C's range of
     # eta_R (2e-4 to 6e-4 s) and the spring law over mu_R 0.05-0.2, on gamma_0 and 4 gamma_0, for every surface.
