@@ -3,7 +3,8 @@
 # Xvfb (Debian's xvfb) that this script starts and stops. `recoat render DIR` calls it.
 #   bash tools/render.sh RESULT_DIR [WIDTH HEIGHT]
 # Debian's pvbatch 5.11 sometimes fails to open a display that is up ("bad X server
-# connection", about 1 run in 3 here while both cores were busy): it is tried three times.
+# connection", about 1 run in 3 here while both cores were busy, and three in a row once in CI
+# beside a long background run): it is tried five times, a little longer apart each time.
 set -euo pipefail
 script="$(dirname "$0")/render.py"
 command -v pvbatch >/dev/null || { echo "render: skipped: ParaView's pvbatch is not installed (apt-get install paraview python3-paraview xvfb)" >&2; exit 4; }
@@ -20,10 +21,11 @@ if [ -z "${DISPLAY:-}" ]; then
   export DISPLAY=":$display"
 fi
 log=$(mktemp)
-for attempt in 1 2 3; do
+for attempt in 1 2 3 4 5; do
   if pvbatch "$script" "$@" > "$log" 2>&1; then grep '^wrote' "$log"; rm -f "$log"; exit 0; fi
   grep -q 'bad X server connection' "$log" || break
-  echo "render: pvbatch could not open display $DISPLAY (attempt $attempt of 3)" >&2
+  echo "render: pvbatch could not open display $DISPLAY (attempt $attempt of 5)" >&2
+  [ "$attempt" -lt 5 ] && sleep "$attempt"
 done
 grep -v '^ *[0-9]* *0x' "$log" >&2 || true
 rm -f "$log"
