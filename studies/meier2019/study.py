@@ -223,12 +223,18 @@ def main():
         if os.path.exists(port_file):
             os.remove(port_file)
         proc = subprocess.Popen([os.path.join(a.build, "server", "recoat-server"), "--port", "0", "--port-file", port_file,
-                                 "--data", data, "--workers", str(a.workers), "--max-particle-steps", "1e12"],
+                                 "--data", data, "--workers", str(a.workers), "--max-particle-steps", "1e12",
+                                 # Every run of this script restarts the server, cutting short the
+                                 # jobs it was running; they resume, and must not fail for it.
+                                 "--max-attempts", "100"],
                                 stdout=open(os.path.join(data, "server.log"), "a"), stderr=subprocess.STDOUT)
         for _ in range(200):
-            if os.path.exists(port_file):
+            if os.path.exists(port_file) or proc.poll() is not None:
                 break
             time.sleep(0.05)
+        if not os.path.exists(port_file):
+            proc.kill()
+            sys.exit(f"study: the local recoat-server did not start; see {os.path.join(data, 'server.log')}")
         url = f"http://127.0.0.1:{int(open(port_file).read())}"
     server = Server(url)
     stop = threading.Event()
