@@ -257,6 +257,45 @@ def sensitivity(runs):
     return rows
 
 
+def sleep_pairs(runs):
+    """Issue 16, lever 5: each `sleep-on` run against its twin in `reference` (same gamma and seed, both
+    1 thread beside one other study job). Returns the markdown of the per-seed pairs and of the bias
+    (mean paired difference +- its standard error) against the seed spread of the twins."""
+    keys = (("phi", "<Phi_t>", "{:+.4f}"), ("phi_std", "std Phi_t", "{:+.4f}"), ("t_over_t0", "t / t0", "{:+.3f}"),
+            ("z_std", "std z_int / d_max,0", "{:+.3f}"))
+
+    def forces(r):
+        return sum(s.get("forces", 0.0) for s in r["metrics"]["run"].get("stages", []))
+
+    groups = {}
+    out = ["Sleep on against off, paired per seed (the `sleep-on` sweep against `reference`; 1 thread each, "
+           "each beside one other study job).\n",
+           "| gamma / gamma_0 | seed | steps on / off | wall on / off [s] | forces on / off [s] | on / off (wall) |"
+           + "".join(f" {label} on / off |" for _, label, _ in keys),
+           "|---|---|---|---|---|---|" + "---|" * len(keys)]
+    for on in sorted(pick(runs, "sleep-on"), key=lambda r: (r["gamma"], r["seed"])):
+        twins = [r for r in pick(runs, "reference", on["gamma"]) if r["seed"] == on["seed"]]
+        if not twins:
+            continue
+        off = twins[0]
+        groups.setdefault(on["gamma"], []).append((on, off))
+        cells = "".join(f" {on[k]:.4f} / {off[k]:.4f} |" for k, _, _ in keys)
+        out.append(f"| {on['gamma']:g} | {on['seed']} | {on['steps']:,} / {off['steps']:,} | {on['wall_time']:.0f} / "
+                   f"{off['wall_time']:.0f} | {forces(on):.0f} / {forces(off):.0f} | {on['wall_time'] / off['wall_time']:.3f} |{cells}")
+    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean) | quantity | seed std (off) | bias of sleeping | / seed std |",
+            "|---|---|---|---|---|---|---|"]
+    for g, pairs in sorted(groups.items()):
+        ratio = statistics.mean(on["wall_time"] / off["wall_time"] for on, off in pairs)
+        for k, label, fmt in keys:
+            diffs = [on[k] - off[k] for on, off in pairs]
+            floor = Stat([off[k] for _, off in pairs]).sd
+            bias = statistics.mean(diffs)
+            se = statistics.stdev(diffs) / len(diffs) ** 0.5 if len(diffs) > 1 else float("nan")
+            rel = abs(bias) / floor if floor == floor and floor > 0 else float("nan")
+            out.append(f"| {g:g} | {len(pairs)} | {ratio:.3f} | {label} | {floor:.4f} | {fmt.format(bias)} +- {se:.4f} | {rel:.2f} |")
+    return "\n".join(out) + "\n", sum(len(p) for p in groups.values())
+
+
 def figures(runs, outdir):
     import matplotlib
     matplotlib.use("Agg")
@@ -374,6 +413,9 @@ def main():
                 "|---|---|---|---|---|---|---|\n")
         for row in sensitivity(runs):
             f.write("| " + " | ".join(row) + " |\n")
+    text, pairs = sleep_pairs(runs)
+    if pairs:
+        open(os.path.join(a.results, "sleep.md"), "w").write(text)
     made = figures(runs, a.figures)
     held = sum(1 for r in rows if r[3] == "holds")
     open_ = sum(1 for r in rows if r[3] == "-")

@@ -69,6 +69,11 @@ SWEEPS = [
     # the bed edges) and a stricter settle criterion before the blade moves.
     ("reservoir-depth-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("powder.particles", "31500,42000")]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
+    # Sleeping (issue 16, lever 5), off by default: the reference's seeds with it on, each run against its
+    # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
+    # against the seed spread, and its gain in wall time (bench/paper_sleep.py --study).
+    ("sleep-on", 3, {"numerics.sleep.enabled": True},
+     [("contact.surface_energy", gammas(GAMMAS[2:])), ("powder.seed", "1,2,3")]),
 ]
 
 
