@@ -19,6 +19,7 @@ meier2019-SWEEP). Verdicts: an "about X" statement holds where the paper's X lie
 """
 import argparse
 import csv
+import datetime
 import json
 import os
 import statistics
@@ -54,7 +55,7 @@ def load(results):
                 "gamma": get(spec, "contact.surface_energy", 0.0) / GAMMA0, "seed": get(spec, "powder.seed", 1),
                 "t0": nan, "phi": nan, "phi_std": nan, "phi_t0": nan, "t_over_t0": nan, "z": nan, "z_std": nan,
                 "empty": nan, "reservoir": nan, "sublayers": [], "bulk": m["bulk_packing_fraction"],
-                "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"]})
+                "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"], "job": job})
             continue
         t0 = get(spec, "bed.nominal_thickness", 150e-6)
         subl = m.get("sublayers", [])
@@ -67,7 +68,7 @@ def load(results):
             "z_std": m["layer_height"]["std"] / D_MAX0, "empty": m.get("empty_bin_fraction", 0.0),
             "reservoir": m.get("reservoir_packing_fraction", float("nan")),
             "sublayers": [s["packing_fraction"] for s in subl], "bulk": nan,
-            "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"]})
+            "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"], "job": job})
     return runs
 
 
@@ -257,7 +258,27 @@ def sensitivity(runs):
     return rows
 
 
-def sleep_pairs(runs):
+def foreground(results):
+    """The intervals (UTC, as datetimes) when other work ran in the foreground beside the study
+    (results/foreground.csv, written by beside.sh)."""
+    path = os.path.join(results, "foreground.csv")
+    if not os.path.exists(path):
+        return []
+    parse = lambda t: datetime.datetime.fromisoformat(t.replace("Z", "+00:00"))  # noqa: E731
+    return [(parse(r["start"]), parse(r["end"])) for r in csv.DictReader(open(path))]
+
+
+def clean_wall(run, intervals):
+    """True where the run's wall time is clean: no foreground work overlapped it."""
+    job = run.get("job") or {}
+    if not job.get("started") or not job.get("finished"):
+        return False
+    a = datetime.datetime.fromisoformat(job["started"].replace("Z", "+00:00"))
+    b = datetime.datetime.fromisoformat(job["finished"].replace("Z", "+00:00"))
+    return all(end <= a or start >= b for start, end in intervals)
+
+
+def sleep_pairs(runs, intervals=()):
     """Issue 16, lever 5: each `sleep-on` run against its twin in `reference` (same gamma and seed, both
     1 thread beside one other study job). Returns the markdown of the per-seed pairs and of the bias
     (mean paired difference +- its standard error) against the seed spread of the twins."""
@@ -278,21 +299,24 @@ def sleep_pairs(runs):
         if not twins:
             continue
         off = twins[0]
-        groups.setdefault(on["gamma"], []).append((on, off))
+        clean = clean_wall(on, intervals) and clean_wall(off, intervals)
+        groups.setdefault(on["gamma"], []).append((on, off, clean))
         cells = "".join(f" {on[k]:.4f} / {off[k]:.4f} |" for k, _, _ in keys)
+        mark = "" if clean else " (beside other work)"
         out.append(f"| {on['gamma']:g} | {on['seed']} | {on['steps']:,} / {off['steps']:,} | {on['wall_time']:.0f} / "
-                   f"{off['wall_time']:.0f} | {forces(on):.0f} / {forces(off):.0f} | {on['wall_time'] / off['wall_time']:.3f} |{cells}")
-    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean) | quantity | seed std (off) | bias of sleeping | / seed std |",
+                   f"{off['wall_time']:.0f}{mark} | {forces(on):.0f} / {forces(off):.0f} | {on['wall_time'] / off['wall_time']:.3f} |{cells}")
+    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean of the clean pairs) | quantity | seed std (off) | bias of sleeping | / seed std |",
             "|---|---|---|---|---|---|---|"]
     for g, pairs in sorted(groups.items()):
-        ratio = statistics.mean(on["wall_time"] / off["wall_time"] for on, off in pairs)
+        ratios = [on["wall_time"] / off["wall_time"] for on, off, clean in pairs if clean]
+        ratio = f"{statistics.mean(ratios):.3f} ({len(ratios)})" if ratios else "- (none clean)"
         for k, label, fmt in keys:
-            diffs = [on[k] - off[k] for on, off in pairs]
-            floor = Stat([off[k] for _, off in pairs]).sd
+            diffs = [on[k] - off[k] for on, off, _ in pairs]
+            floor = Stat([off[k] for _, off, _ in pairs]).sd
             bias = statistics.mean(diffs)
             se = statistics.stdev(diffs) / len(diffs) ** 0.5 if len(diffs) > 1 else float("nan")
             rel = abs(bias) / floor if floor == floor and floor > 0 else float("nan")
-            out.append(f"| {g:g} | {len(pairs)} | {ratio:.3f} | {label} | {floor:.4f} | {fmt.format(bias)} +- {se:.4f} | {rel:.2f} |")
+            out.append(f"| {g:g} | {len(pairs)} | {ratio} | {label} | {floor:.4f} | {fmt.format(bias)} +- {se:.4f} | {rel:.2f} |")
     return "\n".join(out) + "\n", sum(len(p) for p in groups.values())
 
 
@@ -413,7 +437,7 @@ def main():
                 "|---|---|---|---|---|---|---|\n")
         for row in sensitivity(runs):
             f.write("| " + " | ".join(row) + " |\n")
-    text, pairs = sleep_pairs(runs)
+    text, pairs = sleep_pairs(runs, foreground(a.results))
     if pairs:
         open(os.path.join(a.results, "sleep.md"), "w").write(text)
     made = figures(runs, a.figures)

@@ -175,7 +175,11 @@ def collect(server, stop):
         last = stop.is_set()
         token = ""
         while True:
-            page = server.get(f"/v1/jobs?state=succeeded&limit=200" + (f"&page_token={token}" if token else ""))
+            try:
+                page = server.get(f"/v1/jobs?state=succeeded&limit=200" + (f"&page_token={token}" if token else ""))
+            except Exception as e:  # a busy or restarting server: the next pass lists again
+                print(f"study: could not list the succeeded jobs yet: {e}", flush=True)
+                break
             for job in page["jobs"]:
                 try:
                     if save_run(server, job):
