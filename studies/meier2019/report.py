@@ -320,6 +320,12 @@ def sleep_pairs(runs, intervals=()):
     return "\n".join(out) + "\n", sum(len(p) for p in groups.values())
 
 
+# The paper's section 3 values at gamma = 0 (x index 0) and 4 gamma_0 (index 3), t0 = 3 d_max,0:
+# (index, value, marker): "*" about, "v" an upper bound, "^" a lower bound. <z_int> = (t / t0) x 3 d_max,0.
+PAPER_ENDS = {"phi": [(0, 0.60, "*"), (3, 0.40, "v")], "phi_std": [(0, 0.025, "*"), (3, 0.075, "*")],
+              "z": [(0, 0.9 * 3, "*"), (3, 0.7 * 3, "*")], "z_std": [(0, 0.20, "*"), (3, 0.60, "^")]}
+
+
 def figures(runs, outdir):
     import matplotlib
     matplotlib.use("Agg")
@@ -375,6 +381,13 @@ def figures(runs, outdir):
                         pe.append(s.sd if s.sd == s.sd else 0.0)
                 ax.errorbar(px, py, yerr=pe, marker="o", capsize=3, label=label)
                 ax.set_ylabel(ylabel)
+        if name == "reference" and drawn:
+            # What the paper states at both ends (t0 = 3 d_max,0, V0): "about" values as stars, bounds as
+            # triangles pointing the way the bound goes (<Phi_t> below 0.40, std z_int above 0.6).
+            for ax, (q, _) in zip(axes, quantities):
+                for i, value, marker in PAPER_ENDS[q]:
+                    ax.plot([i], [value], "k" + marker, markersize=10, fillstyle="none",
+                            label="paper (stars: about; triangles: bounds)" if q == "phi" and i == 0 else None)
         for ax in axes:
             ax.set_xticks(range(len(xs)))
             ax.set_xticklabels(["0", "0.25", "1", "4"])
