@@ -427,11 +427,28 @@ def figures(runs, outdir):
     return made
 
 
+def embed(path, block, text):
+    """Rewrites the lines between <!-- BLOCK:begin --> and <!-- BLOCK:end --> in path with text."""
+    doc = open(path).read()
+    begin, end = f"<!-- {block}:begin -->", f"<!-- {block}:end -->"
+    if begin not in doc or end not in doc:
+        return
+    head, rest = doc.split(begin, 1)
+    tail = rest.split(end, 1)[1]
+    with open(path + ".part", "w") as f:
+        f.write(head + begin + "\n" + text.rstrip("\n") + "\n" + end + tail)
+    os.replace(path + ".part", path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--results", default=os.path.join(HERE, "results"))
     ap.add_argument("--figures", default=os.path.join(HERE, "figures"))
+    ap.add_argument("--readme", default="auto",
+                    help="the README whose statements block is rewritten (default: this study's when --results is its own; '' for none)")
     a = ap.parse_args()
+    if a.readme == "auto" and os.path.abspath(a.results) != os.path.join(HERE, "results"):
+        a.readme = ""  # a tiny study elsewhere (the tests) leaves the real README alone
     runs = load(a.results)
     known = {s[0] for s in SWEEPS}
     strays = sorted({r["sweep"] for r in runs} - known)
@@ -450,6 +467,9 @@ def main():
                 "|---|---|---|---|---|---|---|\n")
         for row in sensitivity(runs):
             f.write("| " + " | ".join(row) + " |\n")
+    readme = os.path.join(HERE, "README.md") if a.readme == "auto" else a.readme
+    if readme and os.path.exists(readme):
+        embed(readme, "statements", open(os.path.join(a.results, "statements.md")).read())
     text, pairs = sleep_pairs(runs, foreground(a.results))
     if pairs:
         open(os.path.join(a.results, "sleep.md"), "w").write(text)
