@@ -77,6 +77,10 @@ SWEEPS = [
 ]
 
 
+RUN_FIRST = ["reference", "sleep-on", "reservoir-depth-4g0", "settle-speed-4g0", "layer-thickness", "blade-no-adhesion",
+             "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0"]
+
+
 def flatten(j, prefix, out):
     """The CSV columns of a metrics document, as recoat-client sweep names them."""
     if isinstance(j, dict):
@@ -194,6 +198,15 @@ def collect(server, stop):
         stop.wait(15)
 
 
+def submitted(log_path, client, timeout=120):
+    """Waits until a sweep client has submitted its jobs (its first progress line) or ended."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and client.poll() is None:
+        if "sweep: " in open(log_path).read():
+            return
+        time.sleep(0.5)
+
+
 def main():
     global RESULTS, RUNS
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -211,6 +224,9 @@ def main():
     a = ap.parse_args()
     RESULTS, RUNS = a.results, os.path.join(a.results, "runs")
     sweeps = [s for s in SWEEPS if (a.tier == "all" or str(s[1]) == a.tier) and (not a.only or s[0] in a.only.split(","))]
+    # Run order: the sweeps behind the paper's most specific statements first (the whole study is
+    # many sessions long); SWEEPS keeps the paper's order for the tables.
+    sweeps.sort(key=lambda s: RUN_FIRST.index(s[0]) if s[0] in RUN_FIRST else len(RUN_FIRST))
     os.makedirs(RUNS, exist_ok=True)
     if a.command == "list":
         done = {}
@@ -235,7 +251,7 @@ def main():
                                  "--data", data, "--workers", str(a.workers), "--max-particle-steps", "1e12",
                                  # Every run of this script restarts the server, cutting short the
                                  # jobs it was running; they resume, and must not fail for it.
-                                 "--max-attempts", "100"],
+                                 "--max-attempts", "100", "--max-queue", "100000"],
                                 stdout=open(os.path.join(data, "server.log"), "a"), stderr=subprocess.STDOUT)
         for _ in range(200):
             if os.path.exists(port_file) or proc.poll() is not None:
@@ -250,6 +266,9 @@ def main():
     collector = threading.Thread(target=collect, args=(server, stop), daemon=True)
     collector.start()
     rc = 0
+    clients = []
+    logs = os.path.join(a.data, "sweeps")
+    os.makedirs(logs, exist_ok=True)
     try:
         for name, tier, changes, vary, *base_path in sweeps:
             base = json.load(open(a.deep_bed if base_path == [DEEP_BED] else base_path[0] if base_path else a.base))
@@ -269,10 +288,22 @@ def main():
             args = [os.path.join(a.build, "client", "recoat-client"), "--server", url, "sweep", spec_path]
             for field, values in vary:
                 args += ["--vary", f"{field}={values}"]
-            print(f"study: sweep {name}", flush=True)
-            r = subprocess.run(args + ["-o", table, "--resume"])
-            rc = rc or r.returncode
+            # Every sweep at once, so that no worker idles at the end of one sweep while the next
+            # waits; each is started after the previous one has submitted its jobs (the queue
+            # runs them in RUN_FIRST order). Each client's progress goes to DATA/sweeps/NAME.log.
+            log_path = os.path.join(logs, f"{name}.log")
+            print(f"study: sweep {name} (progress: {log_path})", flush=True)
+            log = open(log_path, "a")
+            clients.append((name, subprocess.Popen(args + ["-o", table, "--resume"], stdout=log, stderr=subprocess.STDOUT), log_path))
+            submitted(log_path, clients[-1][1])
+        for name, client, log_path in clients:
+            code = client.wait()
+            print(f"study: sweep {name} ended ({'all done' if code == 0 else f'exit {code}, see {log_path}'})", flush=True)
+            rc = rc or code
     finally:
+        for _, client, _ in clients:
+            if client.poll() is None:
+                client.terminate()
         stop.set()
         collector.join()
         if proc:

@@ -65,7 +65,8 @@ PY
 cp "$tmp/results/reference.csv" "$tmp/first.csv"
 rm -rf "$tmp/data1"  # a new machine: the server knows no job
 "${study[@]}" --data "$tmp/data2" > "$tmp/second.log" 2>&1 || { cat "$tmp/second.log"; exit 1; }
-[ "$(grep -c '^kept ' "$tmp/second.log")" = 24 ] || { cat "$tmp/second.log"; echo "not every run was kept"; exit 1; }
+# (each sweep's client logs to DATA/sweeps/NAME.log; the sweeps run at once)
+[ "$(cat "$tmp/data2/sweeps/"*.log | grep -c '^kept ')" = 24 ] || { cat "$tmp/second.log" "$tmp/data2/sweeps/"*.log; echo "not every run was kept"; exit 1; }
 if grep -q '"to":"queued"' "$tmp/data2/server.log"; then echo "the resumed study submitted a job"; exit 1; fi
 /usr/bin/python3 - "$tmp/first.csv" "$tmp/results/reference.csv" <<'PY'
 import csv, sys
