@@ -65,9 +65,12 @@ SWEEPS = [
      [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
     ("rolling-spring", 3, {"contact.rolling.law": "spring"},
      [("contact.rolling.friction", "0.05,0.1,0.2"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
-    # Suspects for the thin 4 gamma_0 layer: a deeper reservoir (the dose stays 1.5 layer volumes above
-    # the bed edges) and a stricter settle criterion before the blade moves.
-    ("reservoir-depth-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("powder.particles", "31500,42000")]),
+    # The reservoir's depth: the paper scene's 21,000 particles hold less than the automatic dose (1.5
+    # layer volumes above the bed edges; the run warns so) at every gamma, and at gamma 0 the blade
+    # reaches the bed's end with almost nothing left (26 particles into the pit, seed 1). Does a
+    # reservoir that holds the dose change the layer? Double first, then 1.5x. Also a suspect for
+    # the thin 4 gamma_0 layer, as is a stricter settle criterion before the blade moves.
+    ("reservoir-depth", 3, {}, [("powder.particles", "42000,31500"), ("contact.surface_energy", gammas([0.0, GAMMA0, 4 * GAMMA0]))]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
     # Sleeping (issue 16, lever 5), off by default: the reference's seeds with it on, each run against its
     # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
@@ -77,7 +80,7 @@ SWEEPS = [
 ]
 
 
-RUN_FIRST = ["reference", "sleep-on", "reservoir-depth-4g0", "settle-speed-4g0", "layer-thickness", "blade-no-adhesion",
+RUN_FIRST = ["reference", "reservoir-depth", "settle-speed-4g0", "sleep-on", "layer-thickness", "blade-no-adhesion",
              "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0"]
 
 
