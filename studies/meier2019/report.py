@@ -19,6 +19,8 @@ meier2019-SWEEP). Verdicts: an "about X" statement holds where the paper's X lie
 """
 import argparse
 import csv
+import gzip
+import math
 import datetime
 import json
 import os
@@ -60,8 +62,8 @@ def load(results):
         t0 = get(spec, "bed.nominal_thickness", 150e-6)
         subl = m.get("sublayers", [])
         runs.append({
-            "sha": sha, "sweep": spec.get("name", "").removeprefix("meier2019-"), "spec": spec, "metrics": m,
-            "gamma": get(spec, "contact.surface_energy", 0.0) / GAMMA0, "seed": get(spec, "powder.seed", 1), "t0": t0,
+            "sha": sha, "folder": os.path.join(results, "runs", sha), "sweep": spec.get("name", "").removeprefix("meier2019-"),
+            "spec": spec, "metrics": m, "gamma": get(spec, "contact.surface_energy", 0.0) / GAMMA0, "seed": get(spec, "powder.seed", 1), "t0": t0,
             "phi": m["packing_fraction"]["mean"], "phi_std": m["packing_fraction"]["std"],
             "phi_t0": m["packing_fraction_nominal"]["mean"],
             "t_over_t0": m["layer_height"]["mean_over_nominal"], "z": m["layer_height"]["mean"] / D_MAX0,
@@ -326,6 +328,56 @@ PAPER_ENDS = {"phi": [(0, 0.60, "*"), (3, 0.40, "v")], "phi_std": [(0, 0.025, "*
               "z": [(0, 0.9 * 3, "*"), (3, 0.7 * 3, "*")], "z_std": [(0, 0.20, "*"), (3, 0.60, "^")]}
 
 
+def layer_along_x(run, strip=0.25e-3):
+    """The powder the blade left in each strip along x of the bed: particle volume per unit area
+    (each sphere counted whole in the strip of its centre) over t0; x from the bed's start."""
+    length = get(run["spec"], "bed.length", 5e-3)
+    width = get(run["spec"], "bed.width", 1e-3)
+    n = int(round(length / strip))
+    volume = [0.0] * n
+    path = os.path.join(run["folder"], "particles.csv.gz")
+    with gzip.open(path, "rt") as f:
+        next(f)
+        for line in f:
+            v = line.split(",")
+            x, r = v[1], v[4]
+            i = int(float(x) // strip)
+            if 0 <= i < n:
+                volume[i] += 4.0 / 3.0 * math.pi * float(r) ** 3
+    return [(i + 0.5) * strip for i in range(n)], [v / (strip * width * run["t0"]) for v in volume]
+
+
+def along_x(runs, outdir, plt):
+    groups = [("reference", None, "21,000 particles")] + [("reservoir-depth", n, f"{n:,} particles") for n in (31500, 42000)]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.6), sharey=True)
+    drawn = False
+    for ax, g in zip(axes, (0.0, 1.0, 4.0)):
+        for sweep, particles, label in groups:
+            group = [r for r in pick(runs, sweep, g) if particles is None or get(r["spec"], "powder.particles") == particles]
+            group = [r for r in group if abs(r["t0"] - 150e-6) < 1e-9 and os.path.exists(os.path.join(r["folder"], "particles.csv.gz"))]
+            if not group:
+                continue
+            curves = [layer_along_x(r) for r in group]
+            xs = curves[0][0]
+            mean = [statistics.mean(c[1][i] for c in curves) for i in range(len(xs))]
+            ax.plot([x * 1e3 for x in xs], mean, marker=".", label=f"{label} ({len(group)} seed{'s' if len(group) > 1 else ''})")
+            drawn = True
+        ax.axvspan(1, 4, color="0.9", zorder=0)
+        ax.set_title(f"gamma = {g:g} gamma_0", fontsize=9)
+        ax.set_xlabel("x along the bed [mm] (grey: the measured window)")
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    axes[0].set_ylabel("powder volume per area / t0")
+    path = os.path.join(outdir, "along-x.png")
+    if drawn:
+        fig.suptitle("The layer along the bed, in 0.25 mm strips (each sphere whole in its centre's strip)", fontsize=10)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path] if drawn else []
+
+
 def figures(runs, outdir):
     import matplotlib
     matplotlib.use("Agg")
@@ -401,6 +453,9 @@ def figures(runs, outdir):
             fig.savefig(path, dpi=110)
             made.append(path)
         plt.close(fig)
+    # The powder left along the bed (x), per run group: is the layer uniform from the blade's start to
+    # the bed's end, or does it thin where the reservoir runs dry? (reference against reservoir-depth)
+    made += along_x(runs, outdir, plt)
     # The bulk packing of a deep settled bed (and the paper scene's reservoir) against the paper's two values.
     bulk = [(i, stat(pick(runs, "bulk-packing", x), "bulk")) for i, x in enumerate(xs)]
     reservoir = [(i, stat(pick(runs, "reference", x), "reservoir")) for i, x in enumerate(xs)]
