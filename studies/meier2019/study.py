@@ -16,8 +16,10 @@ folder as runs land, and a later session resumes where this one stopped.
 """
 import argparse
 import gzip
+import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
 import threading
@@ -201,6 +203,63 @@ def collect(server, stop):
         stop.wait(15)
 
 
+def canonical(spec):
+    """The spec's text as recoat-client hashes it (nlohmann's dump(): sorted keys, no spaces)."""
+    return json.dumps(spec, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+
+
+def combinations(base, vary):
+    """Every spec of a sweep, as recoat-client builds them (first --vary slowest)."""
+    specs = [base]
+    for field, values in vary:
+        nxt = []
+        for spec in specs:
+            for text in values.split(","):
+                try:
+                    value = json.loads(text)
+                except ValueError:
+                    value = text
+                s = json.loads(json.dumps(spec))
+                node = s
+                keys = field.split(".")
+                for k in keys[:-1]:
+                    node = node.setdefault(k, {})
+                node[keys[-1]] = value
+                nxt.append(s)
+        specs = nxt
+    return specs
+
+
+def reuse_runs(base, vary):
+    """A combination whose physics some other sweep has already run (the same spec but for its
+    name, e.g. the reference case at a depth the reservoir-depth sweep ran first) is copied in
+    under this sweep's name instead of being run again. Returns how many were copied."""
+    by_physics = {}
+    for sha, spec, _, _ in saved_runs(RUNS):
+        by_physics.setdefault(canonical({k: v for k, v in spec.items() if k != "name"}), sha)
+    copied = 0
+    for spec in combinations(base, vary):
+        text = canonical(spec)
+        sha = hashlib.sha256(text.encode()).hexdigest()
+        source = by_physics.get(canonical({k: v for k, v in spec.items() if k != "name"}))
+        if source is None or source == sha or os.path.exists(os.path.join(RUNS, sha, "metrics.json")):
+            continue
+        folder, tmp = os.path.join(RUNS, sha), os.path.join(RUNS, sha + ".part")
+        shutil.rmtree(tmp, ignore_errors=True)
+        shutil.copytree(os.path.join(RUNS, source), tmp)
+        with open(os.path.join(tmp, "spec.json"), "w") as f:
+            f.write(text)
+        job_path = os.path.join(tmp, "job.json")
+        job = json.load(open(job_path)) if os.path.exists(job_path) else {}
+        job.update({"name": spec.get("name"), "spec_hash": sha, "copied_from": source})
+        json.dump(job, open(job_path, "w"), indent=2)
+        shutil.rmtree(folder, ignore_errors=True)
+        os.rename(tmp, folder)
+        print(f"study: {spec.get('name')}: the run {source[:12]}... has this physics; copied as {sha[:12]}...", flush=True)
+        copied += 1
+    return copied
+
+
 def submitted(log_path, client, timeout=120):
     """Waits until a sweep client has submitted its jobs (its first progress line) or ended."""
     deadline = time.time() + timeout
@@ -287,6 +346,7 @@ def main():
             with open(spec_path, "w") as f:
                 json.dump(base, f, indent=2)
             table = os.path.join(RESULTS, f"{name}.csv")
+            reuse_runs(base, vary)
             seed_csv(table, vary)
             args = [os.path.join(a.build, "client", "recoat-client"), "--server", url, "sweep", spec_path]
             for field, values in vary:

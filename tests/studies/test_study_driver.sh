@@ -37,6 +37,31 @@ for sha in (r["spec_sha256"] for r in rows):
     assert float(row["packing_fraction.mean"]) == m["packing_fraction"]["mean"]
 print("first run: 24 runs saved")
 PY
+# A sweep whose combinations another sweep has already run (same spec but its name) copies them in
+# under its own name and hash instead of running them again; nothing else is copied.
+/usr/bin/python3 - "$root/studies/meier2019" "$tmp/results" "$root/tests/server/tiny.json" <<'PY'
+import hashlib, json, os, shutil, sys
+here, res, tiny = sys.argv[1:4]
+sys.path.insert(0, here)
+import study
+study.RUNS = os.path.join(res, "runs")
+before = set(os.listdir(study.RUNS))
+base = json.load(open(tiny))
+base["name"] = "meier2019-copy-check"
+base.pop("description", None)
+vary = [("contact.surface_energy", study.gammas(study.GAMMAS)), ("powder.seed", "1,2,3,4")]  # seed 4 was never run
+assert study.reuse_runs(base, vary) == 12
+new = set(os.listdir(study.RUNS)) - before
+assert len(new) == 12, new
+for sha in new:
+    text = open(os.path.join(study.RUNS, sha, "spec.json")).read()
+    assert hashlib.sha256(text.encode()).hexdigest() == sha and json.loads(text)["name"] == "meier2019-copy-check"
+    assert json.load(open(os.path.join(study.RUNS, sha, "job.json")))["copied_from"] in before
+assert study.reuse_runs(base, vary) == 0  # already there
+for sha in new:
+    shutil.rmtree(os.path.join(study.RUNS, sha))
+print("reuse: 12 runs copied under the new sweep's name, the never-run seed left to run")
+PY
 # The report rebuilds its tables and figures from the saved runs alone.
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" > "$tmp/report.log" 2>&1 \
   || { cat "$tmp/report.log"; exit 1; }
