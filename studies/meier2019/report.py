@@ -29,7 +29,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from study import GAMMA0, SWEEPS, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from study import DEEP_BED, GAMMA0, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
 FIELDS = ["kind", "contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
@@ -164,7 +164,7 @@ def statements(runs):
     for g, paper in ((0, 0.61), (4, 0.46)):
         s = stat(ref(g), "sublayers", 1)
         add(f"densest sub-layer [d, 2d], {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
-    t4 = lambda g: pick(runs, "layer-thickness", g, bed__nominal_thickness=4 * D_MAX0)  # noqa: E731
+    t4 = lambda g: pick(runs, "layer-thickness-4dmax", g)  # noqa: E731
     for i, paper in enumerate((0.56, 0.62, 0.62)):
         s = stat(t4(0), "sublayers", i)
         add(f"t0 = 4 d_max,0, gamma 0: sub-layer {i + 1} (from the bottom)", f"~{paper:.2f}", s, about(s, paper))
@@ -348,11 +348,12 @@ def layer_along_x(run, strip=0.25e-3):
 
 
 def along_x(runs, outdir, plt):
-    groups = [("reference", None, "21,000 particles")] + [("reservoir-depth", n, f"{n:,} particles") for n in (31500, 42000)]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 3.6), sharey=True)
+    groups = [("reference-21000", None, "21,000 particles"), ("reference", None, "42,000 particles (reference)"),
+              ("reservoir-depth", 63000, "63,000 particles")]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.6), sharey=True, sharex=True)
     drawn = False
     for ax, g in zip(axes, (0.0, 1.0, 4.0)):
-        for sweep, particles, label in groups:
+        for color, (sweep, particles, label) in zip(("C0", "C1", "C2"), groups):
             group = [r for r in pick(runs, sweep, g) if particles is None or get(r["spec"], "powder.particles") == particles]
             group = [r for r in group if abs(r["t0"] - 150e-6) < 1e-9 and os.path.exists(os.path.join(r["folder"], "particles.csv.gz"))]
             if not group:
@@ -360,7 +361,7 @@ def along_x(runs, outdir, plt):
             curves = [layer_along_x(r) for r in group]
             xs = curves[0][0]
             mean = [statistics.mean(c[1][i] for c in curves) for i in range(len(xs))]
-            ax.plot([x * 1e3 for x in xs], mean, marker=".", label=f"{label} ({len(group)} seed{'s' if len(group) > 1 else ''})")
+            ax.plot([x * 1e3 for x in xs], mean, marker=".", color=color, label=f"{label} ({len(group)} seed{'s' if len(group) > 1 else ''})")
             drawn = True
         ax.axvspan(1, 4, color="0.9", zorder=0)
         ax.set_title(f"gamma = {g:g} gamma_0", fontsize=9)
@@ -391,7 +392,7 @@ def figures(runs, outdir):
         "material": [ref, ("friction-1.5x", "mu x 1.5", {}), ("restitution-1.5x", "c_COR x 1.5", {}),
                      ("stiffness-4x", "k_N x 4", {}), ("stiffness-4x-4g0", "k_N x 4", {})],
         "layer-thickness": [("layer-thickness", f"t0 = {k} d_max,0", {"bed__nominal_thickness": k * D_MAX0}) for k in (1, 2)]
-        + [ref, ("layer-thickness", "t0 = 4 d_max,0", {"bed__nominal_thickness": 4 * D_MAX0})],
+        + [ref, ("layer-thickness-4dmax", "t0 = 4 d_max,0 (56,000 particles)", {})],
         "blade-speed": [ref, ("blade-speed-10x", "10 V0", {"contact__friction": 0.4}), ("blade-speed-10x", "10 V0, 2 mu", {"contact__friction": 0.8})],
         "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {})],
     }
@@ -499,17 +500,24 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--results", default=os.path.join(HERE, "results"))
     ap.add_argument("--figures", default=os.path.join(HERE, "figures"))
+    ap.add_argument("--base", default=REFERENCE, help="study.py's --base (the tests' tiny study has its own)")
+    ap.add_argument("--deep-bed", default=DEEP_BED, help="study.py's --deep-bed")
     ap.add_argument("--readme", default="auto",
                     help="the README whose statements block is rewritten (default: this study's when --results is its own; '' for none)")
     a = ap.parse_args()
     if a.readme == "auto" and os.path.abspath(a.results) != os.path.join(HERE, "results"):
         a.readme = ""  # a tiny study elsewhere (the tests) leaves the real README alone
     runs = load(a.results)
-    known = {s[0] for s in SWEEPS}
-    strays = sorted({r["sweep"] for r in runs} - known)
+    # A run counts for a sweep only if it is one of the sweep's combinations as the study stands
+    # (a run made before a base change, e.g. the 21,000-particle reference, is kept under the
+    # archived sweep that reproduces it, `reference-21000`, and left out of `reference`).
+    current = current_runs(a.base, a.deep_bed)
+    strays = [r for r in runs if current.get(r["sha"]) != r["sweep"]]
     if strays:
-        print(f"report: runs of no sweep of study.py (left out): {', '.join(strays)}", file=sys.stderr)
-        runs = [r for r in runs if r["sweep"] in known]
+        names = sorted({r["sweep"] for r in strays})
+        print(f"report: {len(strays)} runs that are no combination of their sweep as it stands (left out): {', '.join(names)}",
+              file=sys.stderr)
+        runs = [r for r in runs if current.get(r["sha"]) == r["sweep"]]
     write_csv(runs, os.path.join(a.results, "all-runs.csv"))
     rows = statements(runs)
     with open(os.path.join(a.results, "statements.md"), "w") as f:

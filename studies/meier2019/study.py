@@ -4,6 +4,7 @@ per figure against a recoat-server, resumable on any machine from what is commit
 
     python3 studies/meier2019/study.py run [--server URL] [--only NAME,...] [--tier 1|2|all]
     python3 studies/meier2019/study.py list          # the sweeps and how many of their runs are done
+    python3 studies/meier2019/study.py sync          # copy runs one sweep made into every other sweep with that physics
 
 `run` starts a local recoat-server (build/server/recoat-server, data in studies/meier2019/.data,
 one job at a time on all cores, or --workers N at once) unless --server names one (a
@@ -50,7 +51,10 @@ SWEEPS = [
     # k_N x 4 of the paper's stiffness rule (0.05 N/m up to gamma_0, 0.2 N/m at 4 gamma_0).
     ("stiffness-4x", 2, {"contact.stiffness": 0.2}, [("contact.surface_energy", gammas(GAMMAS[:3]))]),
     ("stiffness-4x-4g0", 2, {"contact.stiffness": 0.8, "contact.surface_energy": 4 * GAMMA0}, [("powder.seed", "1")]),
-    ("layer-thickness", 2, {}, [("bed.nominal_thickness", "5e-05,0.0001,0.0002"), ("contact.surface_energy", gammas(GAMMAS))]),
+    ("layer-thickness", 2, {}, [("bed.nominal_thickness", "5e-05,0.0001"), ("contact.surface_energy", gammas(GAMMAS))]),
+    # t0 = 4 d_max,0: a third more dose than t0 = 3 d_max,0, so a deeper reservoir (RESERVOIR_PARTICLES x 4/3).
+    ("layer-thickness-4dmax", 2, {"bed.nominal_thickness": 2e-4, "powder.particles": 56000},
+     [("contact.surface_energy", gammas(GAMMAS))]),
     ("blade-speed-10x", 2, {"blade.speed": 0.1}, [("contact.surface_energy", gammas(GAMMAS)), ("contact.friction", "0.4,0.8")]),
     ("blade-no-adhesion", 2, {"blade.surface_energy": 0.0}, [("contact.surface_energy", gammas(GAMMAS))]),
 ] + [
@@ -67,12 +71,11 @@ SWEEPS = [
      [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
     ("rolling-spring", 3, {"contact.rolling.law": "spring"},
      [("contact.rolling.friction", "0.05,0.1,0.2"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
-    # The reservoir's depth: the paper scene's 21,000 particles hold less than the automatic dose (1.5
-    # layer volumes above the bed edges; the run warns so) at every gamma, and at gamma 0 the blade
-    # reaches the bed's end with almost nothing left (26 particles into the pit, seed 1). Does a
-    # reservoir that holds the dose change the layer? Double first, then 1.5x. Also a suspect for
-    # the thin 4 gamma_0 layer, as is a stricter settle criterion before the blade moves.
-    ("reservoir-depth", 3, {}, [("powder.particles", "42000,31500"), ("contact.surface_energy", gammas([0.0, GAMMA0, 4 * GAMMA0]))]),
+    # The reservoir's depth (studies/meier2019/README.md): 21,000 particles hold 60 % of the automatic
+    # dose; RESERVOIR_PARTICLES (42,000) hold 120 % at gamma 0. 63,000 checks that the layer no longer
+    # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
+    ("reservoir-depth", 3, {}, [("powder.particles", "42000,63000"), ("contact.surface_energy", gammas([0.0, GAMMA0, 4 * GAMMA0]))]),
+    ("reference-21000", 3, {"powder.particles": 21000}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
     # Sleeping (issue 16, lever 5), off by default: the reference's seeds with it on, each run against its
     # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
@@ -82,7 +85,15 @@ SWEEPS = [
 ]
 
 
-RUN_FIRST = ["reference", "reservoir-depth", "settle-speed-4g0", "sleep-on", "layer-thickness", "blade-no-adhesion",
+# Every recoating sweep starts from the paper's reference with a reservoir that holds the dose: the
+# example's 21,000 particles hold 60 % of it, and the blade then sweeps the whole reservoir
+# (README.md, "The reservoir's depth"). A sweep's own changes come after (and may set it again).
+RESERVOIR_PARTICLES = 42000
+BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES}
+# Sweeps that are reported but never submitted: runs kept from before a base change.
+ARCHIVED = {"reference-21000"}
+
+RUN_FIRST = ["reference", "reservoir-depth", "settle-speed-4g0", "sleep-on", "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion",
              "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0"]
 
 
@@ -203,6 +214,34 @@ def collect(server, stop):
         stop.wait(15)
 
 
+def sweep_base(entry, base_file=REFERENCE, deep_bed=DEEP_BED):
+    """The spec a sweep varies: its base file (the reference, or the deep bed for bulk-packing) with
+    BASE_CHANGES (for the reference only: a --base of one's own, e.g. the tests' tiny spec, is taken
+    as it is), then the sweep's changes, named meier2019-NAME."""
+    name, tier, changes, vary, *base_path = entry
+    packing = base_path == [DEEP_BED]
+    base = json.load(open(deep_bed if packing else base_path[0] if base_path else base_file))
+    base["name"] = f"meier2019-{name}"
+    base.pop("description", None)
+    own_base = packing or os.path.abspath(base_file) != os.path.abspath(REFERENCE)
+    for path, value in (changes if own_base else {**BASE_CHANGES, **changes}).items():
+        node = base
+        keys = path.split(".")
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        node[keys[-1]] = value
+    return base
+
+
+def current_runs(base_file=REFERENCE, deep_bed=DEEP_BED):
+    """Spec SHA-256 -> sweep name, for every combination of every sweep as the study stands."""
+    out = {}
+    for entry in SWEEPS:
+        for spec in combinations(sweep_base(entry, base_file, deep_bed), entry[3]):
+            out[hashlib.sha256(canonical(spec).encode()).hexdigest()] = entry[0]
+    return out
+
+
 def canonical(spec):
     """The spec's text as recoat-client hashes it (nlohmann's dump(): sorted keys, no spaces)."""
     return json.dumps(spec, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
@@ -272,7 +311,7 @@ def submitted(log_path, client, timeout=120):
 def main():
     global RESULTS, RUNS
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("command", choices=["run", "list"])
+    ap.add_argument("command", choices=["run", "list", "sync"])
     ap.add_argument("--server", default="")
     ap.add_argument("--only", default="")
     ap.add_argument("--tier", default="all", choices=["1", "2", "3", "all"])
@@ -290,10 +329,16 @@ def main():
     # many sessions long); SWEEPS keeps the paper's order for the tables.
     sweeps.sort(key=lambda s: RUN_FIRST.index(s[0]) if s[0] in RUN_FIRST else len(RUN_FIRST))
     os.makedirs(RUNS, exist_ok=True)
+    if a.command == "sync":  # what `run` does first, without a server: copy runs across sweeps
+        for entry in sweeps:
+            reuse_runs(sweep_base(entry, a.base, a.deep_bed), entry[3])
+        return
     if a.command == "list":
         done = {}
-        for _, spec, _, _ in saved_runs(RUNS):
-            done[spec.get("name", "")] = done.get(spec.get("name", ""), 0) + 1
+        current = current_runs(a.base, a.deep_bed)  # runs from before a base change do not count
+        for sha, spec, _, _ in saved_runs(RUNS):
+            if current.get(sha) == spec.get("name", "").removeprefix("meier2019-"):
+                done[spec.get("name", "")] = done.get(spec.get("name", ""), 0) + 1
         for name, tier, changes, vary, *_ in sweeps:
             n = 1
             for _, values in vary:
@@ -332,22 +377,17 @@ def main():
     logs = os.path.join(a.data, "sweeps")
     os.makedirs(logs, exist_ok=True)
     try:
-        for name, tier, changes, vary, *base_path in sweeps:
-            base = json.load(open(a.deep_bed if base_path == [DEEP_BED] else base_path[0] if base_path else a.base))
-            base["name"] = f"meier2019-{name}"
-            base.pop("description", None)
-            for path, value in changes.items():
-                node = base
-                keys = path.split(".")
-                for k in keys[:-1]:
-                    node = node.setdefault(k, {})
-                node[keys[-1]] = value
+        for entry in sweeps:
+            name, tier, changes, vary, *_ = entry
+            base = sweep_base(entry, a.base, a.deep_bed)
             spec_path = os.path.join(RESULTS, f"{name}.spec.json")
             with open(spec_path, "w") as f:
                 json.dump(base, f, indent=2)
             table = os.path.join(RESULTS, f"{name}.csv")
             reuse_runs(base, vary)
             seed_csv(table, vary)
+            if name in ARCHIVED:
+                continue
             args = [os.path.join(a.build, "client", "recoat-client"), "--server", url, "sweep", spec_path]
             for field, values in vary:
                 args += ["--vary", f"{field}={values}"]

@@ -63,7 +63,8 @@ for sha in new:
 print("reuse: 12 runs copied under the new sweep's name, the never-run seed left to run")
 PY
 # The report rebuilds its tables and figures from the saved runs alone.
-/usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" > "$tmp/report.log" 2>&1 \
+/usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" \
+  --base "$root/tests/server/tiny.json" --deep-bed "$root/tests/studies/tiny-deep-bed.json" > "$tmp/report.log" 2>&1 \
   || { cat "$tmp/report.log"; exit 1; }
 /usr/bin/python3 - "$tmp/results" "$tmp/figures" <<'PY'
 import csv, os, statistics, sys
