@@ -225,12 +225,17 @@ def sweep_base(entry, base_file=REFERENCE, deep_bed=DEEP_BED):
     base.pop("description", None)
     own_base = packing or os.path.abspath(base_file) != os.path.abspath(REFERENCE)
     for path, value in (changes if own_base else {**BASE_CHANGES, **changes}).items():
-        node = base
-        keys = path.split(".")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = value
+        set_path(base, path, value)
     return base
+
+
+def set_path(doc, path, value):
+    """Sets a dotted path ("contact.surface_energy") in doc, creating objects on the way."""
+    node = doc
+    keys = path.split(".")
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+    node[keys[-1]] = value
 
 
 def current_runs(base_file=REFERENCE, deep_bed=DEEP_BED):
@@ -259,11 +264,7 @@ def combinations(base, vary):
                 except ValueError:
                     value = text
                 s = json.loads(json.dumps(spec))
-                node = s
-                keys = field.split(".")
-                for k in keys[:-1]:
-                    node = node.setdefault(k, {})
-                node[keys[-1]] = value
+                set_path(s, field, value)
                 nxt.append(s)
         specs = nxt
     return specs
