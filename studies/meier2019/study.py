@@ -29,6 +29,8 @@ import urllib.request
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.dirname(HERE))
+from run_local import set_path  # noqa: E402  (one setter of a dotted spec path)
 RESULTS = os.path.join(HERE, "results")  # --results moves it (the tests run a tiny study elsewhere)
 RUNS = os.path.join(RESULTS, "runs")
 GAMMA0 = 1e-4  # [J/m^2]
@@ -228,14 +230,6 @@ def sweep_base(entry, base_file=REFERENCE, deep_bed=DEEP_BED):
         set_path(base, path, value)
     return base
 
-
-def set_path(doc, path, value):
-    """Sets a dotted path ("contact.surface_energy") in doc, creating objects on the way."""
-    node = doc
-    keys = path.split(".")
-    for k in keys[:-1]:
-        node = node.setdefault(k, {})
-    node[keys[-1]] = value
 
 
 def current_runs(base_file=REFERENCE, deep_bed=DEEP_BED):
