@@ -81,7 +81,7 @@ SWEEPS = [
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
     # Sleeping (issue 16, lever 5), off by default: the reference's seeds with it on, each run against its
     # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
-    # against the seed spread, and its gain in wall time (bench/paper_sleep.py --study).
+    # against the seed spread, and its gain in wall time (report.py: results/sleep.md).
     ("sleep-on", 3, {"numerics.sleep.enabled": True},
      [("contact.surface_energy", gammas(GAMMAS[2:])), ("powder.seed", "1,2,3")]),
 ]
@@ -229,7 +229,6 @@ def sweep_base(entry, base_file=REFERENCE, deep_bed=DEEP_BED):
     for path, value in (changes if own_base else {**BASE_CHANGES, **changes}).items():
         set_path(base, path, value)
     return base
-
 
 
 def current_runs(base_file=REFERENCE, deep_bed=DEEP_BED):
