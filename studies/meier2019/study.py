@@ -21,6 +21,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -95,7 +96,7 @@ BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES}
 # Sweeps that are reported but never submitted: runs kept from before a base change.
 ARCHIVED = {"reference-21000"}
 
-RUN_FIRST = ["reference", "reservoir-depth", "settle-speed-4g0", "sleep-on", "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion",
+RUN_FIRST = ["reference", "sleep-on", "reservoir-depth", "settle-speed-4g0", "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion",
              "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0"]
 
 
@@ -304,6 +305,9 @@ def submitted(log_path, client, timeout=120):
 
 def main():
     global RESULTS, RUNS
+    # A plain `kill` (as a session's end sends) stops the server and the clients too, through the
+    # `finally` below, instead of leaving them running on the data folder.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(128 + signal.SIGTERM))
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("command", choices=["run", "list", "sync"])
     ap.add_argument("--server", default="")
