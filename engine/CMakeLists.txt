@@ -1,5 +1,6 @@
 add_library(recoat_engine
   src/simulation.cpp
+  src/simulation_state.cpp
   src/forces.cpp
   src/reference_forces.cpp
   src/validation.cpp

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "recoat/diagnostics.hpp"
@@ -97,6 +99,16 @@ class Simulation {
   Vec3 wall_force(std::size_t index) const;     // force the particles exert on it [N]
   void set_wall_velocity(std::size_t index, const Vec3& velocity);
   void set_gravity(const Vec3& gravity);
+
+  // The whole changing state (particles in storage order, neighbour lists with their contact
+  // history, walls, energy bookkeeping, time and step count) as bytes, for a checkpoint. A
+  // Simulation built from the same scene and options (thread count included) that restores it
+  // takes bit for bit the steps this one would take from here. Call between run() calls or
+  // from a run() callback; not for the reference force path.
+  std::string save_state() const;
+  // Throws std::invalid_argument (and changes nothing) if the bytes are damaged or are the state
+  // of another scene, time step or thread count.
+  void restore_state(std::string_view state);
 
   const Scene& scene() const;  // as validated (plane normals unit length)
   const SimulationOptions& options() const;

@@ -41,7 +41,12 @@ bool CellGrid::choose_axes(const Vec3& lo, const Vec3& hi) {
   for (int a : {1, 0})
     if (score(a) > score(slow)) slow = a;
   if (axes_chosen_ && (slow == slow_ || score(slow) < 1.25 * score(slow_))) return false;
-  axes_chosen_ = true;
+  set_axes(slow, true);
+  return true;
+}
+
+void CellGrid::set_axes(int slow, bool chosen) {
+  axes_chosen_ = chosen;
   slow_ = slow;
   fast_ = slow_ == 0 ? 1 : 0;
   mid_ = 3 - slow_ - fast_;
@@ -53,7 +58,6 @@ bool CellGrid::choose_axes(const Vec3& lo, const Vec3& hi) {
     interior_runs_ = stencil_of(ci, true, true, box_, interior_);
     for (int r = 0; r < interior_runs_; ++r) interior_[r].first -= ci, interior_[r].last -= ci;
   }
-  return true;
 }
 
 int CellGrid::stencil(int ci, bool forward_only, bool per_cell_image, const PeriodicBox& box, CellRun* runs) const {

@@ -20,6 +20,10 @@ class CellGrid {
   // Orders the cells for particles spanning [lo, hi] (which axis varies slowest); true if the
   // order changed. setup() leaves the next call free to choose.
   bool choose_axes(const Vec3& lo, const Vec3& hi);
+  // The choice as it stands, and setting it back (a restored state, Simulation::restore_state).
+  int slow_axis() const { return slow_; }
+  bool axes_chosen() const { return axes_chosen_; }
+  void set_axes(int slow, bool chosen);
   // Bins positions; afterwards order() lists storage indices cell by cell.
   void bin(const std::vector<Vec3>& x, const std::vector<Index>& subset);
   const std::vector<Index>& order() const { return order_; }
