@@ -20,6 +20,7 @@ add_executable(recoat_engine_tests
   engine/test_run_plan.cpp
   engine/test_reference_forces.cpp
   engine/test_checkpoint.cpp
+  engine/test_run_checkpoint.cpp
 )
 target_link_libraries(recoat_engine_tests PRIVATE recoat::engine recoat_flags GTest::gtest_main)
 # A few tests hold internal pieces (contact sub-models) to their invariants directly.

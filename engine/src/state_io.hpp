@@ -116,6 +116,8 @@ class StateReader {
     a.assign(n, T{});
     for (auto& x : a) get(x);
   }
+  // A count of elements of at least min_size bytes each, checked against what is left.
+  std::size_t get_count(std::size_t min_size) { return count(min_size); }
   bool done() const { return pos_ == in_.size(); }
   [[noreturn]] static void fail(const std::string& what) {
     throw std::invalid_argument("damaged checkpoint (" + what + ")");

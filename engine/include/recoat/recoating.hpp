@@ -104,6 +104,10 @@ struct RecoatingResult {
   double peak_overlap = 0.0;  // largest relative overlap of the run
   int threads = 0;            // OpenMP threads used
   bool settled_bed_reused = false;  // the first settle came from the SettledBedStore
+  // Continued from a checkpoint (CheckpointStore): its step (0: not resumed), and the wall-clock
+  // seconds the interrupted attempts had spent up to it.
+  std::uint64_t resumed_at_step = 0;
+  double wall_time_before_resume = 0.0;
   std::vector<std::string> warnings;  // e.g. a settle stage that hit max_settle_time
   std::vector<StageTiming> stage_timings;  // one per stage run here (a reused settle has none)
   ParticleSnapshot final_particles;
@@ -154,11 +158,25 @@ Scene recoating_scene(const RecoatingSpec& spec);
 // The process's time step and upper bounds of its steps and simulated time: three settles that
 // all reach max_settle_time, the largest dose and the blade's whole travel. Validates the spec.
 RunPlan plan_recoating(const RecoatingSpec& spec);
+// Where one run keeps its checkpoint (the engine does no I/O: the pipeline keeps it in a file
+// beside the job). A run given one saves its whole state there every interval() seconds of wall
+// clock during the process stages (after the first settle), and a run that finds one there
+// continues from it: bit for bit the run that was interrupted, when the thread count is the
+// same. load returns nothing when there is none; a checkpoint that does not fit the run (another
+// spec, thread count or build) is not used, with a warning, and the run starts over.
+class CheckpointStore {
+ public:
+  virtual ~CheckpointStore() = default;
+  virtual std::optional<std::string> load() = 0;
+  virtual void save(const std::string& state) = 0;
+  virtual double interval() const = 0;  // [s] of wall clock between checkpoints
+};
+
 // Runs the whole process. Throws InvalidScene, UnstableRun or Cancelled. With a store, the
 // first settle is loaded from it when present and saved to it when computed; a run is the same
 // either way (the process always continues from the settled bed's particle state; contact
-// history starts afresh there).
+// history starts afresh there). With checkpoints, see CheckpointStore.
 RecoatingResult run_recoating(const RecoatingSpec& spec, const RecoatingProgress& progress = {},
-                              SettledBedStore* store = nullptr);
+                              SettledBedStore* store = nullptr, CheckpointStore* checkpoints = nullptr);
 
 }  // namespace recoat

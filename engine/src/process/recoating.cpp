@@ -3,12 +3,14 @@
 #include "recoat/recoating.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
 
 #include "process/layout.hpp"
 #include "process/stages.hpp"
+#include "state_io.hpp"
 
 namespace recoat {
 namespace {
@@ -125,10 +127,11 @@ void measure(const RecoatingSpec& s, const ParticleSnapshot& snap, RecoatingResu
 // One run: the stages on the reservoir's simulation, then on the whole scene's.
 class RecoatingRun {
  public:
-  RecoatingRun(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store)
+  RecoatingRun(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store,
+               CheckpointStore* checkpoints)
       : s_(s), prepared_(prepare(s)), l_(prepared_.layout), parked_walls_(prepared_.scene.walls),
         // Timed snapshots inside the first settle exist only where it is computed: no cache then.
-        store_(s.snapshot_interval > 0 ? nullptr : store),
+        store_(s.snapshot_interval > 0 ? nullptr : store), checkpoints_(checkpoints),
         stages_(expected_steps(), progress, {s.stage_snapshots, s.snapshot_interval}) {
     require_all_placed(prepared_.scene, s);
     out_.particles_total = prepared_.scene.particles.size();
@@ -136,21 +139,89 @@ class RecoatingRun {
   }
 
   RecoatingResult run() {
-    const SettledBed bed = first_settle();
-    out_.peak_overlap = bed.peak_overlap;
-    out_.particles_lost = out_.particles_total - bed.particles.size();  // left the reservoir's domain
-    const auto [packing, top] = reservoir_packing(s_, l_, bed.particles);
-    out_.reservoir_packing_fraction = packing;
-    const double rise = std::max(dose(s_, top), 0.0);
-    warn_short_reservoir(s_, l_, rise, stages_.warnings);
-    stages_.move_wall("dose", kPiston, Vec3(0, 0, s_.piston_speed), rise);
-    stages_.settle("settle_dose", s_.settle_speed, s_.max_settle_time, s_.material.density);
-    stages_.move_wall("spread", kBlade, Vec3(s_.blade_speed, 0, 0), blade_travel(s_, l_), true);
-    stages_.settle("settle_layer", s_.settle_speed, s_.max_settle_time, s_.material.density);
-    return finish(bed);
+    if (!resume()) {
+      const SettledBed bed = first_settle();
+      bed_peak_overlap_ = bed.peak_overlap;
+      out_.peak_overlap = bed.peak_overlap;
+      out_.particles_lost = out_.particles_total - bed.particles.size();  // left the reservoir's domain
+      const auto [packing, top] = reservoir_packing(s_, l_, bed.particles);
+      out_.reservoir_packing_fraction = packing;
+      rise_ = std::max(dose(s_, top), 0.0);
+      warn_short_reservoir(s_, l_, rise_, stages_.warnings);
+    }
+    if (checkpoints_) stages_.checkpoint_every(checkpoints_->interval(), [this] { save_checkpoint(); });
+    for (std::size_t k = stages_.stage(); k < kStages; ++k) process_stage(k);
+    return finish();
   }
 
  private:
+  // The stages after the first settle (index 1..4), on the whole scene's simulation.
+  void process_stage(std::size_t k) {
+    const double density = s_.material.density;
+    if (k == 1) stages_.move_wall("dose", kPiston, Vec3(0, 0, s_.piston_speed), rise_);
+    if (k == 2) stages_.settle("settle_dose", s_.settle_speed, s_.max_settle_time, density);
+    if (k == 3) stages_.move_wall("spread", kBlade, Vec3(s_.blade_speed, 0, 0), blade_travel(s_, l_), true);
+    if (k == 4) stages_.settle("settle_layer", s_.settle_speed, s_.max_settle_time, density);
+  }
+
+  static constexpr std::uint64_t kCheckpointMagic = 0x31'6e'75'72'63'65'72;  // "recrun1"
+
+  double wall_time_so_far() const {
+    return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  // Called by the stage runner at a safe point of a process stage.
+  void save_checkpoint() {
+    detail::StateWriter w;
+    w.put(kCheckpointMagic);
+    w.put<std::uint64_t>(out_.particles_total), w.put<std::uint64_t>(out_.particles_lost);
+    w.put(out_.peak_overlap), w.put(out_.reservoir_packing_fraction), w.put(out_.settled_bed_reused);
+    w.put(time_offset_), w.put(steps_offset_), w.put(rise_), w.put(bed_peak_overlap_);
+    w.put(wall_time_so_far());
+    stages_.save(w);
+    w.put(process_->save_state());
+    checkpoints_->save(w.take());
+  }
+
+  // Continues from the store's checkpoint, if there is one that fits this run.
+  bool resume() {
+    std::optional<std::string> bytes = checkpoints_ ? checkpoints_->load() : std::nullopt;
+    if (!bytes) return false;
+    try {
+      detail::StateReader r(*bytes);
+      if (r.get<std::uint64_t>() != kCheckpointMagic) detail::StateReader::fail("not a recoating run's checkpoint");
+      if (r.get<std::uint64_t>() != out_.particles_total) throw std::invalid_argument("another spec's checkpoint");
+      const auto lost = r.get<std::uint64_t>();
+      const auto peak = r.get<double>(), packing = r.get<double>();
+      const bool reused = r.get<bool>();
+      const auto time_offset = r.get<double>();
+      const auto steps_offset = r.get<std::uint64_t>();
+      const auto rise = r.get<double>(), bed_peak = r.get<double>(), wall_before = r.get<double>();
+      StageRunner stages = stages_;
+      stages.restore(r);
+      if (stages.stage() < 1) detail::StateReader::fail("checkpoint before the process stages");
+      std::string sim_state;
+      r.get(sim_state);
+      if (!r.done()) detail::StateReader::fail("bytes after the end");
+      auto sim = std::make_unique<Simulation>(prepared_.scene, s_.options);
+      sim->restore_state(sim_state);
+      // It fits: take it.
+      out_.particles_lost = lost, out_.peak_overlap = peak, out_.reservoir_packing_fraction = packing;
+      out_.settled_bed_reused = reused;
+      time_offset_ = time_offset, steps_offset_ = steps_offset, rise_ = rise, bed_peak_overlap_ = bed_peak;
+      wall_before_ = wall_before;
+      stages_ = std::move(stages);
+      process_ = std::move(sim);
+      stages_.attach(*process_, time_offset_, [this] { return walls_now(); });
+      out_.resumed_at_step = steps_offset_ + process_->steps_done();
+      out_.wall_time_before_resume = wall_before_;
+      return true;
+    } catch (const std::invalid_argument& e) {
+      stages_.warnings.push_back(std::string("checkpoint not used (") + e.what() + "): the run started over");
+      return false;
+    }
+  }
+
   // Steps expected per stage for the overall fraction: settles start at max_settle_time / 4 and
   // later ones take the first settle's count; dose and spread are set when they are computed.
   std::vector<double> expected_steps() const {
@@ -211,7 +282,7 @@ class RecoatingRun {
     return w;
   }
 
-  RecoatingResult finish(const SettledBed& bed) {
+  RecoatingResult finish() {
     const auto snap = process_->snapshot();
     measure(s_, snap, out_);
     for (const auto& r : process_->removed()) {
@@ -226,7 +297,7 @@ class RecoatingRun {
     out_.time_step = process_->time_step();
     out_.threads = process_->threads();
     out_.steps = steps_offset_ + process_->steps_done();
-    out_.peak_overlap = std::max(bed.peak_overlap, process_->diagnostics().peak_relative_overlap);
+    out_.peak_overlap = std::max(bed_peak_overlap_, process_->diagnostics().peak_relative_overlap);
     out_.simulated_time = time_offset_ + process_->time();
     out_.final_particles = snap;
     out_.final_walls = walls_now();
@@ -241,10 +312,15 @@ class RecoatingRun {
   const Layout l_;
   const std::vector<Wall> parked_walls_;  // the whole scene's walls where they start
   SettledBedStore* store_;
+  CheckpointStore* checkpoints_;
   StageRunner stages_;
   std::unique_ptr<Simulation> process_;
   double time_offset_ = 0;  // simulated time and steps of the first settle
   std::uint64_t steps_offset_ = 0;
+  double rise_ = 0;              // the dose's piston rise [m]
+  double bed_peak_overlap_ = 0;  // of the first settle
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  double wall_before_ = 0;       // [s] spent by interrupted attempts before the checkpoint resumed
   RecoatingResult out_;
 };
 
@@ -265,8 +341,9 @@ RunPlan plan_recoating(const RecoatingSpec& s) {
   return RunPlan::of(dt, steps);
 }
 
-RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store) {
-  return RecoatingRun(s, progress, store).run();
+RecoatingResult run_recoating(const RecoatingSpec& s, const RecoatingProgress& progress, SettledBedStore* store,
+                              CheckpointStore* checkpoints) {
+  return RecoatingRun(s, progress, store, checkpoints).run();
 }
 
 }  // namespace recoat

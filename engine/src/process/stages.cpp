@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
+
+#include "state_io.hpp"
 
 namespace recoat::process {
 
@@ -73,11 +76,16 @@ void StageRunner::finish(double steps) {
 
 void StageRunner::settle(const char* name, double speed, double max_time, double density) {
   stage_name_ = name;
-  begin();
-  const std::uint64_t at_start = sim_->steps_done();
+  if (!std::exchange(resuming_, false)) {
+    begin();
+    in_stage_ = {};
+    in_stage_.at_start = sim_->steps_done();
+    in_stage_.peak = std::max(rms_speed(*sim_, density), 10 * speed);
+  }
   const auto limit = static_cast<std::uint64_t>(max_time / sim_->time_step());
-  double peak = std::max(rms_speed(*sim_, density), 10 * speed);
-  for (std::uint64_t done = 0;; done += kSettleChunk) {
+  double& peak = in_stage_.peak;
+  for (;;) {
+    const std::uint64_t done = in_stage_.done;
     const double v = rms_speed(*sim_, density);
     // Progress: the rms speed's way down from its peak so far to `speed`, on a log scale. A
     // powder placed at rest (a fresh grid) is slow before it has fallen, so the first report is
@@ -91,8 +99,10 @@ void StageRunner::settle(const char* name, double speed, double max_time, double
     }
     sim_->run(kSettleChunk);
     timed_snapshots();
+    in_stage_.done += kSettleChunk;
+    safe_point();
   }
-  const double steps = double(sim_->steps_done() - at_start);
+  const double steps = double(sim_->steps_done() - in_stage_.at_start);
   expected_[stage_] = std::max(expected_[stage_], steps);
   report(name, 1.0);
   if (policy_.stage_ends) snapshot(name);
@@ -101,24 +111,91 @@ void StageRunner::settle(const char* name, double speed, double max_time, double
 
 void StageRunner::move_wall(const char* name, std::size_t wall, const Vec3& velocity, double distance, bool midway) {
   stage_name_ = name;
-  begin();
-  const std::uint64_t at_start = sim_->steps_done();
-  sim_->set_wall_velocity(wall, velocity);
-  const auto steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * sim_->time_step())));
+  if (!std::exchange(resuming_, false)) {
+    begin();
+    in_stage_ = {};
+    in_stage_.at_start = sim_->steps_done();
+    sim_->set_wall_velocity(wall, velocity);
+    in_stage_.steps = static_cast<std::uint64_t>(std::ceil(distance / (velocity.norm() * sim_->time_step())));
+    in_stage_.midway_kept = !(midway && policy_.stage_ends);
+  }
+  const std::uint64_t steps = in_stage_.steps, before = in_stage_.done;
   expected_[stage_] = double(steps);
-  bool midway_kept = !(midway && policy_.stage_ends);
-  sim_->run(steps, [&](const Progress& p) {
-    report(name, p.fraction());
+  // A resumed move goes on from a callback of the interrupted one: `before` is a multiple of
+  // the interval, so the callbacks (and the kicks they synchronise) fall on the same steps.
+  sim_->run(steps - before, [&](const Progress& p) {
+    const std::uint64_t step = before + p.step;
+    report(name, double(step) / double(steps));
     timed_snapshots();
-    if (!midway_kept && 2 * p.step >= p.total) {  // within one callback interval of half
-      midway_kept = true;
+    if (!in_stage_.midway_kept && 2 * step >= steps) {  // within one callback interval of half
+      in_stage_.midway_kept = true;
       snapshot(std::string(name) + " (midway)");
     }
+    in_stage_.done = step;
+    safe_point();
     return true;
-  }, 500);
+  }, kMoveCallbackInterval);
   sim_->set_wall_velocity(wall, Vec3::Zero());
   if (policy_.stage_ends) snapshot(name);
-  finish(double(sim_->steps_done() - at_start));
+  finish(double(sim_->steps_done() - in_stage_.at_start));
+}
+
+void StageRunner::checkpoint_every(double interval, std::function<void()> save) {
+  checkpoint_interval_ = interval;
+  checkpoint_ = std::move(save);
+  last_checkpoint_ = std::chrono::steady_clock::now();
+}
+
+void StageRunner::safe_point() {
+  if (!checkpoint_) return;
+  if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_).count() < checkpoint_interval_)
+    return;
+  checkpoint_();
+  last_checkpoint_ = std::chrono::steady_clock::now();
+}
+
+namespace {
+void put_timing(detail::StateWriter& w, const StageTiming& t) {
+  w.put(t.stage), w.put(t.steps), w.put(t.wall_time), w.put(t.phases), w.put(t.neighbor_rebuilds);
+}
+void get_timing(detail::StateReader& r, StageTiming& t) {
+  r.get(t.stage), r.get(t.steps), r.get(t.wall_time), r.get(t.phases), r.get(t.neighbor_rebuilds);
+}
+}  // namespace
+
+void StageRunner::save(detail::StateWriter& w) const {
+  w.put(expected_), w.put<std::uint64_t>(stage_), w.put(stage_name_), w.put(next_snapshot_), w.put(done_before_);
+  w.put(time_offset_);
+  w.put_each(warnings);
+  w.put<std::uint64_t>(snapshots.size());
+  for (const auto& s : snapshots) w.put(s.stage), w.put(s.time), w.put(s.particles), w.put_each(s.walls);
+  w.put<std::uint64_t>(timings.size());
+  for (const auto& t : timings) put_timing(w, t);
+  w.put(std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_start_).count());
+  w.put(phases_at_start_), w.put(rebuilds_at_start_);
+  w.put(in_stage_);
+}
+
+void StageRunner::restore(detail::StateReader& r) {
+  std::vector<double> expected;
+  r.get(expected);
+  if (expected.size() != expected_.size()) detail::StateReader::fail("stage count");
+  expected_ = std::move(expected);
+  stage_ = static_cast<std::size_t>(r.get<std::uint64_t>());
+  if (stage_ >= expected_.size()) detail::StateReader::fail("stage index");
+  r.get(stage_name_), r.get(next_snapshot_), r.get(done_before_), r.get(time_offset_);
+  r.get_each(warnings);
+  snapshots.resize(r.get_count(8));
+  for (auto& s : snapshots) r.get(s.stage), r.get(s.time), r.get(s.particles), r.get_each(s.walls);
+  timings.resize(r.get_count(8));
+  for (auto& t : timings) get_timing(r, t);
+  double elapsed = 0;
+  r.get(elapsed);
+  stage_start_ = std::chrono::steady_clock::now() -
+                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(elapsed));
+  r.get(phases_at_start_), r.get(rebuilds_at_start_), r.get(in_stage_);
+  if (in_stage_.done > in_stage_.steps && in_stage_.steps > 0) detail::StateReader::fail("stage progress");
+  resuming_ = true;
 }
 
 void StageRunner::skip(const char* name, double steps) {

@@ -11,11 +11,18 @@
 
 #include "recoat/recoating.hpp"
 
+namespace recoat::detail {
+class StateWriter;
+class StateReader;
+}  // namespace recoat::detail
+
 namespace recoat::process {
 
 // A settle runs in chunks of this many steps until the rms speed is low or
 // floor(max_settle_time / dt) steps are done or passed.
 constexpr std::uint64_t kSettleChunk = 500;
+// A wall move reports progress (and may keep a checkpoint) every this many steps.
+constexpr std::uint64_t kMoveCallbackInterval = 500;
 
 // floor(max_time / dt) rounded up to whole chunks: the most steps a settle can take.
 double settle_step_bound(double max_time, double dt);
@@ -54,6 +61,17 @@ class StageRunner {
   void set_expected(std::size_t stage, double steps) { expected_[stage] = steps; }
   std::size_t stage() const { return stage_; }
 
+  // Checkpoints: from now on, at the safe points of the stages (between a settle's chunks, at
+  // a move's progress callbacks, where the attached simulation is at a whole step and
+  // save_state continues it bit for bit), `save` is called once `interval` seconds of wall
+  // clock have passed since the last call (or since this one).
+  void checkpoint_every(double interval, std::function<void()> save);
+  // The runner's part of a checkpoint, the stage in progress included; restore() makes the
+  // next settle() or move_wall() call continue that stage where it was (the simulation must
+  // have been restored to the same moment).
+  void save(detail::StateWriter& w) const;
+  void restore(detail::StateReader& r);
+
   std::vector<std::string> warnings;
   std::vector<Snapshot> snapshots;
   std::vector<StageTiming> timings;
@@ -78,6 +96,21 @@ class StageRunner {
   std::chrono::steady_clock::time_point stage_start_;
   PhaseTimes phases_at_start_;
   std::uint64_t rebuilds_at_start_ = 0;
+
+  // Where the stage in progress is, kept up to date at its safe points.
+  struct InStage {
+    std::uint64_t at_start = 0;  // simulation steps when the stage began
+    std::uint64_t done = 0;      // settle: steps of the chunks done; move: steps of its run() done
+    std::uint64_t steps = 0;     // move: steps of the whole move
+    double peak = 0;             // settle: the rms speed's peak so far
+    bool midway_kept = false;    // move
+  };
+  InStage in_stage_;
+  bool resuming_ = false;  // the next stage call continues in_stage_
+  void safe_point();
+  double checkpoint_interval_ = 0;
+  std::function<void()> checkpoint_;
+  std::chrono::steady_clock::time_point last_checkpoint_;
 };
 
 }  // namespace recoat::process
