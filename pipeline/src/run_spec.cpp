@@ -10,6 +10,7 @@
 
 #include "recoat/atomic_file.hpp"
 #include "recoat/result_file.hpp"
+#include "recoat/sha256.hpp"
 #include "recoat/spec_json.hpp"
 
 namespace recoat {
@@ -80,22 +81,48 @@ RunOutcome run_packing_kind(const nlohmann::json& doc, const std::string& text, 
                      1e6 * r.bed_height, r.coordination_number));
 }
 
+// The checkpoint as one file: a header line naming the build and the spec (its canonical
+// text's hash), then the engine's bytes. A file of another spec or build is refused.
+class CheckpointFile : public CheckpointStore {
+ public:
+  CheckpointFile(const RunCheckpoint& c, const nlohmann::json& doc)
+      : c_(c), header_(std::string("recoat-checkpoint 1 ") + RECOAT_VERSION + " " + sha256_hex(doc.dump()) + "\n") {}
+  std::optional<std::string> load() override {
+    std::ifstream in(c_.file, std::ios::binary);
+    if (!in) return std::nullopt;
+    std::ostringstream all;
+    all << in.rdbuf();
+    std::string bytes = std::move(all).str();
+    if (bytes.compare(0, header_.size(), header_) != 0)
+      throw std::invalid_argument("the checkpoint file " + c_.file.filename().string() + " is of another spec or build");
+    return bytes.substr(header_.size());
+  }
+  void save(const std::string& state) override { write_file_atomically(c_.file, header_ + state); }
+  double interval() const override { return c_.interval; }
+
+ private:
+  RunCheckpoint c_;
+  std::string header_;
+};
+
 RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
                               const RunProgressFn& progress, const fs::path& settled_beds,
-                              std::uintmax_t settled_beds_max_bytes) {
+                              std::uintmax_t settled_beds_max_bytes, const RunCheckpoint& checkpoint) {
   RecoatingSpec spec = parse_recoating_spec(doc);
   if (threads >= 0) spec.options.threads = threads;
   const auto t0 = std::chrono::steady_clock::now();
   std::optional<SettledBedFolder> cache;
   if (!settled_beds.empty()) cache.emplace(settled_beds, settled_beds_max_bytes);
+  std::optional<CheckpointFile> checkpoints;
+  if (!checkpoint.file.empty()) checkpoints.emplace(checkpoint, doc);
   const RecoatingResult r = run_recoating(
       spec,
       [&](const RecoatingStage& s) {
         const double overall = s.overall > 0 ? s.overall : (s.index + s.fraction) / s.count;
         return !progress || progress({s.name, s.fraction, overall, s.index, s.count});
       },
-      cache ? &*cache : nullptr);
-  RunInfo info{seconds_since(t0), r.threads};
+      cache ? &*cache : nullptr, checkpoints ? &*checkpoints : nullptr);
+  RunInfo info{r.wall_time_before_resume + seconds_since(t0), r.threads};
   fs::create_directories(out);
   write_result_files(out, r, text);
   const LayerMetrics& m = r.metrics;
@@ -105,7 +132,11 @@ RunOutcome run_recoating_kind(const nlohmann::json& doc, const std::string& text
            m.packing_fraction.mean(), m.packing_fraction.stddev(), 1e6 * m.layer_height,
            m.layer_height / m.nominal_thickness, 1e6 * m.layer_height_std, 100 * m.empty_bin_fraction) +
           line("particles: %zu total, %zu in the layer, %zu overflow, %zu lost; %.1f s wall time", r.particles_total,
-               r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time));
+               r.particles_in_layer, r.particles_overflow, r.particles_lost, info.wall_time) +
+          (r.resumed_at_step ? line("continued from a checkpoint at step %llu of %llu",
+                                    static_cast<unsigned long long>(r.resumed_at_step),
+                                    static_cast<unsigned long long>(r.steps))
+                             : std::string()));
 }
 
 }  // namespace
@@ -139,11 +170,11 @@ SpecPlan plan_spec(const nlohmann::json& doc) {
 
 RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const fs::path& out, int threads,
                     const RunProgressFn& progress, const fs::path& settled_beds,
-                    std::uintmax_t settled_beds_max_bytes) {
+                    std::uintmax_t settled_beds_max_bytes, const RunCheckpoint& checkpoint) {
   const std::string kind = spec_kind(doc);
   if (kind == "custom") return run_custom_kind(doc, text, out, threads, progress);
   if (kind == "packing") return run_packing_kind(doc, text, out, threads, progress);
-  return run_recoating_kind(doc, text, out, threads, progress, settled_beds, settled_beds_max_bytes);
+  return run_recoating_kind(doc, text, out, threads, progress, settled_beds, settled_beds_max_bytes, checkpoint);
 }
 
 

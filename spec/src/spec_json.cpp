@@ -473,6 +473,10 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
                       {"checks", t.phases.checks},
                       {"neighbor_rebuilds", t.neighbor_rebuilds}});
   j["run"]["stages"] = stages;
+  if (r.resumed_at_step > 0) {  // only then: a run from the start has the document it always had
+    j["run"]["resumed_at_step"] = r.resumed_at_step;
+    j["run"]["wall_time_before_resume"] = r.wall_time_before_resume;
+  }
   j["warnings"] = r.warnings;
   j["units"] = "SI (m, s, kg); packing fractions dimensionless";
   return j;

@@ -94,6 +94,22 @@ TEST(RunCheckpoint, ResumedFromAnyStageEndsBitwiseWhereTheStraightRunEnds) {
     expect_same_result(plain, resumed);
   }
   EXPECT_TRUE(by_stage["settle"].empty()) << "the first settle runs in its own scene: no checkpoints there";
+
+  // Cancelled mid-spread (as a stopping server cancels its runs), with no periodic checkpoint
+  // due: the run keeps one where it stopped, and the next run goes on from there.
+  struct SlowStore : MemoryStore {
+    double interval() const override { return 1e9; }
+  } stopped;
+  int spread_reports = 0;
+  EXPECT_THROW(run_recoating(spec, [&](const RecoatingStage& s) { return s.name != "spread" || ++spread_reports < 20; },
+                             nullptr, &stopped),
+               Cancelled);
+  ASSERT_EQ(stopped.saved.size(), 1u);
+  MemoryStore from;
+  from.next = stopped.saved.front().second;
+  const RecoatingResult resumed = run_recoating(spec, {}, nullptr, &from);
+  EXPECT_GT(resumed.resumed_at_step, 0u);
+  expect_same_result(plain, resumed);
 }
 
 TEST(RunCheckpoint, ACheckpointThatDoesNotFitIsSetAsideAndTheRunStartsOver) {

@@ -162,8 +162,10 @@ RunPlan plan_recoating(const RecoatingSpec& spec);
 // beside the job). A run given one saves its whole state there every interval() seconds of wall
 // clock during the process stages (after the first settle), and a run that finds one there
 // continues from it: bit for bit the run that was interrupted, when the thread count is the
-// same. load returns nothing when there is none; a checkpoint that does not fit the run (another
-// spec, thread count or build) is not used, with a warning, and the run starts over.
+// same. load returns nothing when there is none, and throws std::invalid_argument for one it
+// knows is not this spec's (the engine checks only the particle count, the walls, the time step
+// and the thread count: a store holds one spec's checkpoints); a checkpoint that does not fit is
+// not used, with a warning, and the run starts over.
 class CheckpointStore {
  public:
   virtual ~CheckpointStore() = default;

@@ -150,7 +150,16 @@ class RecoatingRun {
       warn_short_reservoir(s_, l_, rise_, stages_.warnings);
     }
     if (checkpoints_) stages_.checkpoint_every(checkpoints_->interval(), [this] { save_checkpoint(); });
-    for (std::size_t k = stages_.stage(); k < kStages; ++k) process_stage(k);
+    try {
+      for (std::size_t k = stages_.stage(); k < kStages; ++k) process_stage(k);
+    } catch (const Cancelled&) {
+      // A server stopping cancels its runs: keep where this one was, so that nothing is lost.
+      if (checkpoints_) try {
+          save_checkpoint();
+        } catch (const std::exception&) {  // (the last periodic checkpoint stays)
+        }
+      throw;
+    }
     return finish();
   }
 
@@ -185,9 +194,10 @@ class RecoatingRun {
 
   // Continues from the store's checkpoint, if there is one that fits this run.
   bool resume() {
-    std::optional<std::string> bytes = checkpoints_ ? checkpoints_->load() : std::nullopt;
-    if (!bytes) return false;
+    if (!checkpoints_) return false;
     try {
+      const std::optional<std::string> bytes = checkpoints_->load();  // may refuse another spec's
+      if (!bytes) return false;
       detail::StateReader r(*bytes);
       if (r.get<std::uint64_t>() != kCheckpointMagic) detail::StateReader::fail("not a recoating run's checkpoint");
       if (r.get<std::uint64_t>() != out_.particles_total) throw std::invalid_argument("another spec's checkpoint");

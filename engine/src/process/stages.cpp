@@ -125,13 +125,15 @@ void StageRunner::move_wall(const char* name, std::size_t wall, const Vec3& velo
   // the interval, so the callbacks (and the kicks they synchronise) fall on the same steps.
   sim_->run(steps - before, [&](const Progress& p) {
     const std::uint64_t step = before + p.step;
-    report(name, double(step) / double(steps));
     timed_snapshots();
     if (!in_stage_.midway_kept && 2 * step >= steps) {  // within one callback interval of half
       in_stage_.midway_kept = true;
       snapshot(std::string(name) + " (midway)");
     }
     in_stage_.done = step;
+    // Reported (which may cancel) only once this step's business is done: a run cancelled here
+    // can be checkpointed and continued.
+    report(name, double(step) / double(steps));
     safe_point();
     return true;
   }, kMoveCallbackInterval);

@@ -64,7 +64,8 @@ class StageRunner {
   // Checkpoints: from now on, at the safe points of the stages (between a settle's chunks, at
   // a move's progress callbacks, where the attached simulation is at a whole step and
   // save_state continues it bit for bit), `save` is called once `interval` seconds of wall
-  // clock have passed since the last call (or since this one).
+  // clock have passed since the last call (or since this one). A Cancelled thrown by the
+  // progress callback leaves the runner at such a point too: save() may be called after it.
   void checkpoint_every(double interval, std::function<void()> save);
   // The runner's part of a checkpoint, the stage in progress included; restore() makes the
   // next settle() or move_wall() call continue that stage where it was (the simulation must

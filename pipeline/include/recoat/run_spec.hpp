@@ -49,14 +49,25 @@ struct RunOutcome {
   double wall_time = 0.0;            // [s]
 };
 
+// Where a recoating run keeps its checkpoint (engine CheckpointStore), as one file written
+// atomically every `interval` seconds of wall clock and read back by the next run of the same
+// spec with the same file: that run continues from it. Empty file: no checkpoints. Runs of the
+// other kinds (seconds to minutes) keep none.
+struct RunCheckpoint {
+  std::filesystem::path file;
+  double interval = 600;  // [s]
+};
+
 // Runs `doc` (whose source text `text` is stored in the result files) into folder `out`,
 // creating it. threads < 0 keeps the spec's own thread count. A non-empty settled_beds folder
 // is the settled-bed cache of recoating runs (settled_bed_folder.hpp), holding at most
-// settled_beds_max_bytes (least recently used beds are evicted). Throws InvalidScene,
+// settled_beds_max_bytes (least recently used beds are evicted). The checkpoint file is left in
+// place whatever happens (the caller removes it once the job has ended). Throws InvalidScene,
 // UnstableRun, Cancelled, or std::exception for I/O failures.
 RunOutcome run_spec(const nlohmann::json& doc, const std::string& text, const std::filesystem::path& out,
                     int threads, const RunProgressFn& progress = {},
                     const std::filesystem::path& settled_beds = {},
-                    std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes);
+                    std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes,
+                    const RunCheckpoint& checkpoint = {});
 
 }  // namespace recoat
