@@ -49,6 +49,8 @@ int usage() {
   std::fputs(
       "usage:\n"
       "  recoat run SPEC.json -o DIR [--threads N] [--settled-beds CACHE_DIR] [--progress-file FILE] [--outcome FILE]\n"
+      "             [--checkpoint FILE [--checkpoint-seconds S]]   (recoating: keep one every S s, default 600,\n"
+      "             and on Ctrl-C; the same command again continues from it)\n"
       "  recoat validate SPEC.json\n"
       "  recoat plot DIR\n"
       "  recoat render DIR\n"
@@ -117,6 +119,7 @@ void write_outcome(const std::string& path, const nlohmann::json& outcome) {
 int cmd_run(int argc, char** argv) {
   std::string spec_path, out, settled_beds, progress_file, outcome_file;
   int threads = -1;
+  RunCheckpoint checkpoint;
   for (int a = 0; a < argc; ++a) {
     const std::string k = argv[a];
     if ((k == "-o" || k == "--out") && a + 1 < argc) out = argv[++a];
@@ -124,6 +127,15 @@ int cmd_run(int argc, char** argv) {
     else if (k == "--settled-beds" && a + 1 < argc) settled_beds = argv[++a];
     else if (k == "--progress-file" && a + 1 < argc) progress_file = argv[++a];
     else if (k == "--outcome" && a + 1 < argc) outcome_file = argv[++a];
+    else if (k == "--checkpoint" && a + 1 < argc) checkpoint.file = argv[++a];
+    else if (k == "--checkpoint-seconds" && a + 1 < argc) {
+      char* end = nullptr;
+      checkpoint.interval = std::strtod(argv[++a], &end);
+      if (*end || !(checkpoint.interval > 0) || checkpoint.interval > 1e7) {
+        std::fprintf(stderr, "recoat: --checkpoint-seconds = '%s': a number of seconds in (0, 1e7]\n", argv[a]);
+        return 2;
+      }
+    }
     else if (spec_path.empty() && k[0] != '-') spec_path = k;
     else return usage();
   }
@@ -147,7 +159,7 @@ int cmd_run(int argc, char** argv) {
           }
           return view.update(p);
         },
-        settled_beds);
+        settled_beds, SettledBedFolder::kDefaultMaxBytes, checkpoint);
     write_outcome(outcome_file, {{"status", "succeeded"}, {"kind", o.kind}, {"metrics_file", o.metrics_file},
                                  {"summary", o.summary}, {"wall_time", o.wall_time}, {"warnings", o.warnings}});
     std::fputs(o.summary.c_str(), stdout);

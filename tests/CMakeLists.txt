@@ -85,7 +85,7 @@ add_test(NAME runner.results COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(runner.results PROPERTIES LABELS runner TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 
 # The job service over HTTP: a server per case on an ephemeral port with a temporary data folder.
-foreach(case quick errors idempotency cancel restart concurrency api)
+foreach(case quick errors idempotency cancel restart checkpoint concurrency api)
   add_test(NAME service.${case} COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_service.py ${case}
            $<TARGET_FILE:recoat-server> $<TARGET_FILE:recoat-client> ${PROJECT_SOURCE_DIR})
   set_tests_properties(service.${case} PROPERTIES LABELS service TIMEOUT 600)

@@ -14,6 +14,12 @@
 
 namespace recoat::server {
 
+// Where a job's run keeps its checkpoint: DATA/jobs/ID.checkpoint, beside its partial folder
+// (which a re-run starts afresh). The service removes it once the job has ended.
+inline std::filesystem::path checkpoint_of(const std::filesystem::path& partial) {
+  return std::filesystem::path(partial).replace_extension(".checkpoint");
+}
+
 struct RunHooks {
   // The executor handed the run to another system under this reference ("slurm:1234"); the
   // service records it (and counts the attempt) before the run can start.

@@ -47,7 +47,8 @@ JobService::JobService(ServiceConfig config, std::unique_ptr<Executor> executor)
     config_.job_threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / config_.workers);
   if (!executor_)
     executor_ = std::make_unique<LocalExecutor>(LocalExecutorConfig{
-        config_.job_threads, config_.data_dir / "settled-beds", config_.settled_beds_max_bytes, config_.max_run_seconds});
+        config_.job_threads, config_.data_dir / "settled-beds", config_.settled_beds_max_bytes, config_.max_run_seconds,
+        config_.checkpoint_seconds});
   recover();
   for (int i = 0; i < config_.workers; ++i) workers_.emplace_back([this] { worker_loop(); });
 }
@@ -72,6 +73,16 @@ void JobService::recover() {
     }
   for (const auto& e : fs::directory_iterator(config_.data_dir / "jobs"))
     if (e.path().extension() == ".partial" && !keep.count(e.path().filename().string())) fs::remove_all(e.path());
+  // Checkpoints are kept for the jobs that will run again (queued, or running and re-queued
+  // below); any other is a leftover (say, of a job deleted while this server was down).
+  std::set<std::string> waiting;
+  for (auto state : {JobState::running, JobState::queued})
+    for (const auto& job : store_.list(state, 0, 1 << 30)) waiting.insert(job.id + ".checkpoint");
+  for (const auto& e : fs::directory_iterator(config_.data_dir / "jobs"))
+    if (e.path().extension() == ".checkpoint" && !waiting.count(e.path().filename().string())) {
+      std::error_code ec;
+      fs::remove(e.path(), ec);
+    }
   for (auto& job : store_.list(JobState::running, 0, 1 << 30)) {
     if (keep.count(job.id + ".partial")) continue;
     if (job.attempts >= config_.max_attempts) {
@@ -104,6 +115,11 @@ void JobService::transition(JobRecord& job, JobState to, const std::string& why)
   json f = {{"job", job.id}, {"from", to_string(from)}, {"to", to_string(to)}};
   if (!why.empty()) f["reason"] = why;
   log_event("job", f);
+  // An ended job is never run again: its checkpoint (kept for a re-queued run) goes.
+  if (to == JobState::succeeded || to == JobState::failed || to == JobState::cancelled) {
+    std::error_code ec;
+    fs::remove(checkpoint_of(config_.data_dir / "jobs" / (job.id + ".partial")), ec);
+  }
 }
 
 std::string JobService::new_id() {

@@ -13,6 +13,8 @@
 // Jobs an executor runs outside this process (Slurm) are not interrupted: they keep running,
 // and the next start re-attaches them by their executor reference (attempts unchanged); one the
 // executor no longer knows and that left no result is re-queued under the same max_attempts rule.
+// A re-queued recoating job continues from its checkpoint (DATA/jobs/ID.checkpoint, written
+// every checkpoint_seconds and on a graceful stop), bit for bit the run it would have been.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -45,6 +47,10 @@ struct ServiceConfig {
   // five paper-scale runs at 4 gamma_0 (2.0e10 each), about 2 h on 2 cores.
   double max_particle_steps = 1e11;
   double max_run_seconds = 21600;    // [s] wall clock of one run before it is failed
+  // [s] of wall clock between a running recoating job's checkpoints (DATA/jobs/ID.checkpoint;
+  // also kept when the server stops it): a job re-queued by a restart continues from its
+  // checkpoint instead of starting over. 0: none.
+  double checkpoint_seconds = 600;
   int max_attempts = 3;
   std::uintmax_t settled_beds_max_bytes = SettledBedFolder::kDefaultMaxBytes;  // DATA/settled-beds/
 };

@@ -31,7 +31,9 @@ RunEnd LocalExecutor::run(const JobRecord& job, const fs::path& partial, const R
           if (std::chrono::steady_clock::now() > deadline) timed_out = true;
           return hooks.keep_going() && !timed_out;
         },
-        config_.settled_beds, config_.settled_beds_max_bytes);
+        config_.settled_beds, config_.settled_beds_max_bytes,
+        config_.checkpoint_seconds > 0 ? RunCheckpoint{checkpoint_of(partial), config_.checkpoint_seconds}
+                                       : RunCheckpoint{});
     end.kind = RunEnd::succeeded;
     end.metrics = o.metrics.dump();
     end.summary = o.summary;

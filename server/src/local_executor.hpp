@@ -1,6 +1,7 @@
 #pragma once
 // Runs jobs in this process: the engine through run_spec on the calling worker thread. Its runs
-// end with the server (a restart re-queues them), and it enforces --max-run-seconds itself.
+// end with the server (a restart re-queues them, and they continue from their checkpoint,
+// checkpoint_of(partial)), and it enforces --max-run-seconds itself.
 #include <cstdint>
 #include <filesystem>
 
@@ -13,6 +14,7 @@ struct LocalExecutorConfig {
   std::filesystem::path settled_beds;     // the settled-bed cache folder (DATA/settled-beds)
   std::uintmax_t settled_beds_max_bytes = 0;
   double max_run_seconds = 21600;         // [s] wall clock of one run before it is failed
+  double checkpoint_seconds = 600;        // [s] between a run's checkpoints (0: none)
 };
 
 class LocalExecutor : public Executor {

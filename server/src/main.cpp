@@ -46,6 +46,9 @@ const char* kUsage =
     "  --max-simulated-time S   longest simulated time accepted [s] (default 5)\n"
     "  --max-particle-steps N   largest planned work, particles x steps (default 1e11)\n"
     "  --max-run-seconds S      wall-clock limit of one run [s] (default 21600)\n"
+    "  --checkpoint-seconds S   a running recoating job keeps a checkpoint every S s of wall clock\n"
+    "                           and when the server stops; re-queued, it continues from there\n"
+    "                           (default 600; 0: none)\n"
     "  --max-body-bytes N       largest request body (default 1048576)\n"
     "  --max-connections N      connections served at once, each on its own thread (default 256)\n"
     "  --request-timeout S      a request's line, headers and body arrive within S s (default 10)\n"
@@ -136,6 +139,7 @@ int main(int argc, char** argv) {
       else if (k == "--max-simulated-time") service.max_simulated_time = real(k, v, 0, 1e6);
       else if (k == "--max-particle-steps") service.max_particle_steps = real(k, v, 0, 1e18);
       else if (k == "--max-run-seconds") service.max_run_seconds = real(k, v, 0, 1e7);
+      else if (k == "--checkpoint-seconds") service.checkpoint_seconds = real(k, v, 0, 1e7);
       else if (k == "--max-connections") http.connections.max_connections = static_cast<int>(integer(k, v, 1, 10000));
       else if (k == "--request-timeout")
         http.connections.request_timeout = std::chrono::milliseconds(std::llround(1000 * real(k, v, 0, 3600)));
@@ -153,6 +157,7 @@ int main(int argc, char** argv) {
       service.job_threads = slurm.cpus_per_task;
       slurm.data_dir = std::filesystem::absolute(service.data_dir);
       slurm.max_run_seconds = service.max_run_seconds;
+      slurm.checkpoint_seconds = service.checkpoint_seconds;
     }
   } catch (const BadOption& e) {
     std::fprintf(stderr, "recoat-server: %s\n%s", e.what(), kUsage);

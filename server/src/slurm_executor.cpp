@@ -234,7 +234,11 @@ RunEnd SlurmExecutor::submit_and_follow(const JobRecord& job, const fs::path& pa
                         " -o " + quoted(partial.string()) + " --threads " + threads + " --progress-file " +
                         quoted((partial / ".progress.json").string()) + " --outcome " +
                         quoted((partial / ".outcome.json").string()) + " --settled-beds " +
-                        quoted((config_.data_dir / "settled-beds").string()) + "\n");
+                        quoted((config_.data_dir / "settled-beds").string()) +
+                        (config_.checkpoint_seconds > 0 ? " --checkpoint " + quoted(checkpoint_of(partial).string()) +
+                                                              " --checkpoint-seconds " + short_number(config_.checkpoint_seconds)
+                                                        : std::string()) +
+                        "\n");
   const long minutes = time_limit_minutes(job);
   // Submitted held, released once its id is stored: a server that dies in between leaves a held
   // job that never runs, not a run that nobody follows.

@@ -25,6 +25,7 @@ struct SlurmConfig {
   std::filesystem::path recoat;    // the runner, at a path the compute nodes see
   std::filesystem::path data_dir;  // absolute
   double max_run_seconds = 21600;  // [s] caps --time
+  double checkpoint_seconds = 600;  // [s] the run's checkpoints (recoat run --checkpoint), 0: none
   // --time is the plan's bound of the work at this cost, plus a minute, rounded up to minutes.
   double seconds_per_particle_step = 4e-7;  // [s] per particle-step on one CPU: 3x the slowest seen
   std::chrono::milliseconds poll_interval{1000};  // one squeue for all followed jobs per interval

@@ -115,3 +115,12 @@ assert abs(integral / volume - 1) < 1e-6, (integral, volume)
 assert all(0 <= b["packing_fraction"] < 0.74 for b in m["profile"])
 PY
 echo "packing kind check passed"
+# --checkpoint-seconds takes a positive number of seconds; anything else is named and refused
+# before any work (exit 2).
+for bad in 0 -5 abc 1e99; do
+  set +e; "$recoat" run "$examples/quick.json" -o "$tmp/never" --checkpoint "$tmp/c" --checkpoint-seconds "$bad" 2> "$tmp/err"; rc=$?; set -e
+  [ "$rc" -eq 2 ] || { echo "--checkpoint-seconds $bad: exit $rc, expected 2"; exit 1; }
+  grep -q -- "--checkpoint-seconds" "$tmp/err" || { echo "--checkpoint-seconds $bad: not named"; cat "$tmp/err"; exit 1; }
+  [ ! -e "$tmp/never" ] && [ ! -e "$tmp/c" ] || { echo "--checkpoint-seconds $bad: left files"; exit 1; }
+done
+echo "checkpoint flag check passed"

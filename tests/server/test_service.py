@@ -1,7 +1,7 @@
 """Integration tests of recoat-server and recoat-client over HTTP (issue 4).
 
 usage: test_service.py CASE SERVER CLIENT REPO_ROOT
-CASE: quick | errors | idempotency | cancel | restart | concurrency | api
+CASE: quick | errors | idempotency | cancel | restart | checkpoint | concurrency | api
 """
 import concurrent.futures
 import csv
@@ -315,6 +315,48 @@ def test_restart():
         log = open(os.path.join(s.data, "server.log")).read()
         assert '"to":"queued"' in log and "re-queued" in log
         assert not glob.glob(os.path.join(s.data, "jobs", "*.partial"))
+    finally:
+        s.stop()
+
+
+def test_checkpoint():
+    """A job cut short twice (SIGKILL after a periodic checkpoint, then a clean stop, which keeps
+    one where the run was) continues each time and ends bit for bit as the same spec run straight."""
+    s = Server(SERVER, args=["--job-threads", "1", "--checkpoint-seconds", "0.3"])
+    try:
+        spec = tiny(name="victim", blade__speed=0.005)
+        victim = submit(s, spec)
+        checkpoint = os.path.join(s.data, "jobs", victim["id"] + ".checkpoint")
+        s.wait(victim["id"], until=("running",), predicate=lambda j: j["stage"] == "spread" and os.path.exists(checkpoint))
+        s.kill()  # no chance to save: the periodic checkpoint is what is left
+        assert os.path.exists(checkpoint)
+        s.start()
+        s.wait(victim["id"], until=("running",), predicate=lambda j: j["attempts"] == 2 and j["progress"] > 0.7)
+        s.stop()  # a clean stop: the run is cancelled and saves where it was
+        assert os.path.exists(checkpoint)
+        stopped_at = os.path.getmtime(checkpoint)
+        s.start()
+        v = s.wait(victim["id"])
+        assert v["state"] == "succeeded" and v["attempts"] == 3, v
+        assert not os.path.exists(checkpoint), "an ended job's checkpoint is removed"
+        _, _, m = s.json("GET", f"/v1/jobs/{victim['id']}/metrics")
+        validate(m, "metrics.schema.json")
+        assert m["run"]["resumed_at_step"] > 0 and m["run"]["wall_time_before_resume"] > 0, m["run"]
+        assert "continued from a checkpoint" in v["summary"], v["summary"]
+        assert stopped_at > 0
+
+        # The same physics run straight through (another name, so another job).
+        straight = s.wait(submit(s, dict(spec, name="straight"))["id"])
+        assert straight["state"] == "succeeded", straight
+        _, _, m2 = s.json("GET", f"/v1/jobs/{straight['id']}/metrics")
+        assert "resumed_at_step" not in m2["run"]
+        for key in ("packing_fraction", "layer_height", "particles", "sublayers", "reservoir_packing_fraction"):
+            assert m[key] == m2[key], (key, m[key], m2[key])
+        assert m["run"]["steps"] == m2["run"]["steps"] and m["run"]["simulated_time"] == m2["run"]["simulated_time"]
+        status, _, a = s.request("GET", f"/v1/jobs/{victim['id']}/files/particles.csv")
+        status2, _, b = s.request("GET", f"/v1/jobs/{straight['id']}/files/particles.csv")
+        assert status == status2 == 200 and a == b, "final particles differ from the straight run's"
+        assert not glob.glob(os.path.join(s.data, "jobs", "*.checkpoint"))
     finally:
         s.stop()
 
