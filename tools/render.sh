@@ -9,16 +9,21 @@ set -euo pipefail
 script="$(dirname "$0")/render.py"
 command -v pvbatch >/dev/null || { echo "render: skipped: ParaView's pvbatch is not installed (apt-get install paraview python3-paraview xvfb)" >&2; exit 4; }
 xvfb=""
-if [ -z "${DISPLAY:-}" ]; then
-  command -v Xvfb >/dev/null || { echo "render: skipped: no display and no Xvfb (apt-get install xvfb)" >&2; exit 4; }
+# A private Xvfb, (re)started: -displayfd makes Xvfb pick a free display and write its number
+# once it accepts connections.
+start_xvfb() {
+  [ -n "$xvfb" ] && { kill "$xvfb" 2>/dev/null || true; wait "$xvfb" 2>/dev/null || true; }
   fifo=$(mktemp -u); mkfifo "$fifo"
-  # -displayfd: Xvfb picks a free display and writes its number once it accepts connections.
   Xvfb -displayfd 3 -screen 0 2560x1440x24 -nolisten tcp 3>"$fifo" >/dev/null 2>&1 &
   xvfb=$!
-  trap 'kill "$xvfb" 2>/dev/null || true' EXIT
   read -r display < "$fifo"
   rm -f "$fifo"
   export DISPLAY=":$display"
+}
+if [ -z "${DISPLAY:-}" ]; then
+  command -v Xvfb >/dev/null || { echo "render: skipped: no display and no Xvfb (apt-get install xvfb)" >&2; exit 4; }
+  trap 'kill "$xvfb" 2>/dev/null || true' EXIT
+  start_xvfb
 fi
 log=$(mktemp)
 for attempt in 1 2 3 4 5; do
@@ -26,6 +31,9 @@ for attempt in 1 2 3 4 5; do
   grep -q 'bad X server connection' "$log" || break
   echo "render: pvbatch could not open display $DISPLAY (attempt $attempt of 5)" >&2
   [ "$attempt" -lt 5 ] && sleep "$attempt"
+  # Five failures in a row on one private display were seen under load (two tests and a long
+  # run on two cores): the next attempt gets a fresh server.
+  [ -n "$xvfb" ] && [ "$attempt" -lt 5 ] && start_xvfb
 done
 grep -v '^ *[0-9]* *0x' "$log" >&2 || true
 rm -f "$log"

@@ -355,8 +355,10 @@ def main():
         proc = subprocess.Popen([os.path.join(a.build, "server", "recoat-server"), "--port", "0", "--port-file", port_file,
                                  "--data", data, "--workers", str(a.workers), "--max-particle-steps", "1e12",
                                  # Every run of this script restarts the server, cutting short the
-                                 # jobs it was running; they resume, and must not fail for it.
-                                 "--max-attempts", "100", "--max-queue", "100000"],
+                                 # jobs it was running; they resume, and must not fail for it. They
+                                 # continue from a checkpoint (DATA/jobs/ID.checkpoint) kept every
+                                 # 5 minutes and when the server stops: a session's end costs at most that.
+                                 "--max-attempts", "100", "--max-queue", "100000", "--checkpoint-seconds", "300"],
                                 stdout=open(os.path.join(data, "server.log"), "a"), stderr=subprocess.STDOUT)
         for _ in range(200):
             if os.path.exists(port_file) or proc.poll() is not None:
