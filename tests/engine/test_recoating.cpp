@@ -7,22 +7,12 @@
 
 #include "recoat/layer_metrics.hpp"
 #include "recoat/recoating.hpp"
+#include "beds.hpp"
 
 namespace recoat {
 namespace {
+using test::small_bed;
 
-RecoatingSpec small_bed() {
-  RecoatingSpec s;
-  s.bed_length = 1e-3;
-  s.reservoir_length = 1e-3;
-  s.bed_width = 0.3e-3;
-  s.nominal_thickness = 100e-6;
-  s.overflow_length = 0.5e-3;
-  s.particles = 1300;
-  s.window_x0 = 0.2e-3;
-  s.window_x1 = 0.8e-3;
-  return s;
-}
 
 TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   const RecoatingSpec spec = small_bed();

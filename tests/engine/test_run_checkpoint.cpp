@@ -6,23 +6,12 @@
 #include <map>
 
 #include "recoat/recoating.hpp"
+#include "beds.hpp"
 
 namespace recoat {
 namespace {
+using test::tiny_bed;
 
-RecoatingSpec small_bed() {  // as test_recoating.cpp: 1 x 0.3 mm, t0 = 100 um, gamma_0
-  RecoatingSpec s;
-  s.bed_length = 1e-3;
-  s.reservoir_length = 1e-3;
-  s.bed_width = 0.3e-3;
-  s.nominal_thickness = 100e-6;
-  s.overflow_length = 0.5e-3;
-  s.particles = 1300;
-  s.window_x0 = 0.2e-3;
-  s.window_x1 = 0.8e-3;
-  s.options.threads = 1;
-  return s;
-}
 
 // Keeps every checkpoint (interval 0: at every safe point), labelled with the stage it was
 // taken in; hands out `next` when asked.
@@ -63,12 +52,12 @@ void expect_same_result(const RecoatingResult& a, const RecoatingResult& b) {
 
 // The run never interrupted, computed once for both tests.
 const RecoatingResult& plain_run() {
-  static const RecoatingResult r = run_recoating(small_bed());
+  static const RecoatingResult r = run_recoating(tiny_bed());
   return r;
 }
 
 TEST(RunCheckpoint, ResumedFromAnyStageEndsBitwiseWhereTheStraightRunEnds) {
-  const RecoatingSpec spec = small_bed();
+  const RecoatingSpec spec = tiny_bed();
   const RecoatingResult& plain = plain_run();
 
   MemoryStore store;
@@ -113,7 +102,7 @@ TEST(RunCheckpoint, ResumedFromAnyStageEndsBitwiseWhereTheStraightRunEnds) {
 }
 
 TEST(RunCheckpoint, ACheckpointThatDoesNotFitIsSetAsideAndTheRunStartsOver) {
-  const RecoatingSpec spec = small_bed();
+  const RecoatingSpec spec = tiny_bed();
   const RecoatingResult& plain = plain_run();
   MemoryStore damaged;
   damaged.next = std::string("recrun1 but not really");
@@ -126,7 +115,7 @@ TEST(RunCheckpoint, ACheckpointThatDoesNotFitIsSetAsideAndTheRunStartsOver) {
   // Another spec's checkpoint (more particles; its run stopped after its first): refused the
   // same way.
   RecoatingSpec other = spec;
-  other.particles = 1400;
+  other.particles = 600;
   MemoryStore from_other;
   EXPECT_THROW(run_recoating(other, [&](const RecoatingStage&) { return from_other.saved.empty(); }, nullptr, &from_other),
                Cancelled);

@@ -7,9 +7,12 @@
 #include <variant>
 
 #include "recoat/recoating.hpp"
+#include "beds.hpp"
 
 namespace recoat {
 namespace {
+using test::tiny_bed;
+
 
 class MemoryStore : public SettledBedStore {
  public:
@@ -24,22 +27,8 @@ class MemoryStore : public SettledBedStore {
   int loads = 0, saves = 0;
 };
 
-RecoatingSpec small_bed() {
-  RecoatingSpec s;
-  s.bed_length = 0.6e-3;
-  s.reservoir_length = 0.6e-3;
-  s.bed_width = 0.2e-3;
-  s.nominal_thickness = 100e-6;
-  s.overflow_length = 0.3e-3;
-  s.particles = 500;
-  s.window_x0 = 0.1e-3;
-  s.window_x1 = 0.5e-3;
-  s.options.threads = 1;
-  return s;
-}
-
 TEST(SettledBed, KeyHoldsWhatTheFirstSettleDependsOnAndNothingElse) {
-  const RecoatingSpec base = small_bed();
+  const RecoatingSpec base = tiny_bed();
   const std::string k = settling_key(base);
   auto key_with = [&](auto change) {
     RecoatingSpec s = base;
@@ -73,7 +62,7 @@ TEST(SettledBed, KeyHoldsWhatTheFirstSettleDependsOnAndNothingElse) {
 // (surface-energy-4x with rolling friction 0.1 stopped at step 0, issue 17).
 TEST(SettledBed, EverySettledBedIsAValidStartOfTheWholeScene) {
   for (bool rolling : {false, true}) {
-    RecoatingSpec spec = small_bed();
+    RecoatingSpec spec = tiny_bed();
     spec.particles = 800;  // a grid taller than the reservoir's walls: powder above their tops
     if (rolling) {
       spec.particle_particle.adhesion.surface_energy = 4e-4;
@@ -111,12 +100,12 @@ TEST(SettledBed, EverySettledBedIsAValidStartOfTheWholeScene) {
 
 TEST(SettledBed, ReusedBedGivesTheRunThatSettlesItself) {
   MemoryStore store;
-  RecoatingSpec first = small_bed();
+  RecoatingSpec first = tiny_bed();
   const RecoatingResult a = run_recoating(first, {}, &store);
   EXPECT_FALSE(a.settled_bed_reused);
   ASSERT_EQ(store.saves, 1);
 
-  RecoatingSpec other = small_bed();  // another blade speed: the same reservoir
+  RecoatingSpec other = tiny_bed();  // another blade speed: the same reservoir
   other.blade_speed = 0.02;
   std::vector<RecoatingStage> seen;
   const RecoatingResult b = run_recoating(other, [&](const RecoatingStage& st) {
@@ -146,7 +135,7 @@ TEST(SettledBed, ReusedBedGivesTheRunThatSettlesItself) {
 
 TEST(SettledBed, ABedOfAnotherParticleCountIsNotUsed) {
   MemoryStore store;
-  RecoatingSpec s = small_bed();
+  RecoatingSpec s = tiny_bed();
   SettledBed wrong;
   wrong.particles_placed = 3;  // as if a foreign entry sat under this key
   store.beds[settling_key(s)] = wrong;
