@@ -124,3 +124,23 @@ for bad in 0 -5 abc 1e99; do
   [ ! -e "$tmp/never" ] && [ ! -e "$tmp/c" ] || { echo "--checkpoint-seconds $bad: left files"; exit 1; }
 done
 echo "checkpoint flag check passed"
+# --checkpoint: Ctrl-C in the spread keeps a checkpoint; the same command again continues from it
+# and ends with the very particles of a run never interrupted.
+cat > "$tmp/tiny.json" <<'JSON'
+{"kind": "recoating", "powder": {"particles": 500, "seed": 3}, "blade": {"speed": 0.005},
+ "bed": {"length": 0.6e-3, "width": 0.2e-3, "nominal_thickness": 100e-6, "reservoir_length": 0.6e-3, "overflow_length": 0.3e-3},
+ "metrics": {"window": {"x0": 0.1e-3, "x1": 0.5e-3}}}
+JSON
+"$recoat" run "$tmp/tiny.json" -o "$tmp/straight" --threads 1 > /dev/null 2>&1
+"$recoat" run "$tmp/tiny.json" -o "$tmp/resumed" --threads 1 --checkpoint "$tmp/tiny.ckpt" --checkpoint-seconds 1000 > "$tmp/log1" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do grep -q "spread" "$tmp/log1" 2>/dev/null && break; sleep 0.05; done
+sleep 0.5
+kill -INT "$pid"
+set +e; wait "$pid"; rc=$?; set -e
+[ "$rc" -eq 130 ] || { echo "checkpointed run: exit $rc, expected 130"; cat "$tmp/log1"; exit 1; }
+[ -s "$tmp/tiny.ckpt" ] || { echo "Ctrl-C left no checkpoint"; exit 1; }
+"$recoat" run "$tmp/tiny.json" -o "$tmp/resumed" --threads 1 --checkpoint "$tmp/tiny.ckpt" > "$tmp/log2" 2>&1
+grep -q "continued from a checkpoint" "$tmp/log2" || { echo "the second run did not continue:"; cat "$tmp/log2"; exit 1; }
+cmp -s "$tmp/straight/particles.csv" "$tmp/resumed/particles.csv" || { echo "resumed run ends elsewhere than the straight one"; exit 1; }
+echo "checkpoint resume check passed"
