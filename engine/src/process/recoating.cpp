@@ -174,6 +174,8 @@ class RecoatingRun {
   }
 
   static constexpr std::uint64_t kCheckpointMagic = 0x31'6e'75'72'63'65'72;  // "recrun1"
+  // The engine's sources (engine/CMakeLists.txt): another build may take other steps.
+  static constexpr const char* kEngineBuild = RECOAT_ENGINE_SOURCE_HASH;
 
   double wall_time_so_far() const {
     return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
@@ -183,6 +185,7 @@ class RecoatingRun {
   void save_checkpoint() {
     detail::StateWriter w;
     w.put(kCheckpointMagic);
+    w.put(std::string(kEngineBuild));
     w.put<std::uint64_t>(out_.particles_total), w.put<std::uint64_t>(out_.particles_lost);
     w.put(out_.peak_overlap), w.put(out_.reservoir_packing_fraction), w.put(out_.settled_bed_reused);
     w.put(time_offset_), w.put(steps_offset_), w.put(rise_), w.put(bed_peak_overlap_);
@@ -200,6 +203,9 @@ class RecoatingRun {
       if (!bytes) return false;
       detail::StateReader r(*bytes);
       if (r.get<std::uint64_t>() != kCheckpointMagic) detail::StateReader::fail("not a recoating run's checkpoint");
+      std::string build;
+      r.get(build);
+      if (build != kEngineBuild) throw std::invalid_argument("a checkpoint of another engine build");
       if (r.get<std::uint64_t>() != out_.particles_total) throw std::invalid_argument("another spec's checkpoint");
       const auto lost = r.get<std::uint64_t>();
       const auto peak = r.get<double>(), packing = r.get<double>();
