@@ -3,6 +3,7 @@
 // fit is set aside with a warning, the run starting over.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
 #include "recoat/recoating.hpp"
@@ -125,6 +126,18 @@ TEST(RunCheckpoint, ACheckpointThatDoesNotFitIsSetAsideAndTheRunStartsOver) {
   const RecoatingResult b = run_recoating(spec, {}, nullptr, &foreign);
   EXPECT_EQ(b.resumed_at_step, 0u);
   expect_same_result(plain, b);
+}
+
+TEST(RunCheckpoint, ACheckpointThatCannotBeWrittenCostsOnlyTheCheckpoint) {
+  struct FullDisk : MemoryStore {
+    void save(const std::string&) override { throw std::runtime_error("no space left on device"); }
+  } full;
+  const RecoatingResult r = run_recoating(tiny_bed(), {}, nullptr, &full);
+  const auto said = std::count_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("a checkpoint could not be written (no space left on device)") != std::string::npos;
+  });
+  EXPECT_EQ(said, 1) << "said once, however many checkpoints failed";
+  expect_same_result(plain_run(), r);
 }
 
 }  // namespace

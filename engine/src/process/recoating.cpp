@@ -149,7 +149,19 @@ class RecoatingRun {
       rise_ = std::max(dose(s_, top), 0.0);
       warn_short_reservoir(s_, l_, rise_, stages_.warnings);
     }
-    if (checkpoints_) stages_.checkpoint_every(checkpoints_->interval(), [this] { save_checkpoint(); });
+    // A checkpoint that cannot be written (a full disk) costs only the checkpoint: the run goes
+    // on, and says so once.
+    if (checkpoints_)
+      stages_.checkpoint_every(checkpoints_->interval(), [this] {
+        try {
+          save_checkpoint();
+        } catch (const std::exception& e) {
+          if (!checkpoint_failed_)
+            stages_.warnings.push_back(std::string("a checkpoint could not be written (") + e.what() +
+                                       "); the run went on without");
+          checkpoint_failed_ = true;
+        }
+      });
     try {
       for (std::size_t k = stages_.stage(); k < kStages; ++k) process_stage(k);
     } catch (const Cancelled&) {
@@ -337,6 +349,7 @@ class RecoatingRun {
   double bed_peak_overlap_ = 0;  // of the first settle
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   double wall_before_ = 0;       // [s] spent by interrupted attempts before the checkpoint resumed
+  bool checkpoint_failed_ = false;
   RecoatingResult out_;
 };
 
