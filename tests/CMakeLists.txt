@@ -113,7 +113,7 @@ set_tests_properties(scripts.fresh_check_errors PROPERTIES LABELS scripts TIMEOU
 # The Slurm executor against a real one-node cluster on localhost (munged, slurmctld, slurmd from
 # Debian's slurm-wlm, started by the test; tests/server/slurm_cluster.py). One at a time: each
 # starts its own cluster, and their time-limit and lost-node cases need the CPUs they ask for.
-foreach(case same_as_local sweep cancel restart failures refused)
+foreach(case same_as_local sweep cancel restart node_lost failures refused)
   add_test(NAME slurm.${case} COMMAND ${RECOAT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/server/test_slurm.py ${case}
            $<TARGET_FILE:recoat-server> $<TARGET_FILE:recoat-client> ${PROJECT_SOURCE_DIR})
   set_tests_properties(slurm.${case} PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm

@@ -349,7 +349,9 @@ bool JobService::requeue(JobRecord& job, const std::string& why) {
   if (job.attempts >= config_.max_attempts) {
     job.finished = utc_now_iso8601();
     transition(job, JobState::failed,
-               why + " during each of this job's " + std::to_string(job.attempts) + " runs; not retried (max_attempts)");
+               job.attempts == 1 ? why + "; not retried (max_attempts 1)"
+                                 : why + " during each of this job's " + std::to_string(job.attempts) +
+                                       " runs; not retried (max_attempts)");
     return false;
   }
   transition(job, JobState::queued, why + "; re-queued");
@@ -429,8 +431,10 @@ void JobService::run_job(JobRecord job, bool reattach) {
       log_event("job", {{"job", job.id}, {"left_running", job.executor_ref}});
       return;
     case RunEnd::lost:
-      r->requeue = requeue(job, std::string("the ") + executor_->name() + " executor no longer knows run " +
-                                    job.executor_ref + ", which left no result");
+      r->requeue = requeue(job, !end.error.empty() ? end.error
+                                                   : std::string("the ") + executor_->name() +
+                                                         " executor no longer knows run " + job.executor_ref +
+                                                         ", which left no result");
       return;
   }
 }

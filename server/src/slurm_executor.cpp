@@ -379,10 +379,15 @@ RunEnd SlurmExecutor::finish(const std::string& id, const std::string& state, co
     const std::string limit = fields.count("TimeLimit") ? fields.at("TimeLimit") : "its --time";
     end.error = slurm_job + " was stopped by Slurm at its time limit (TIMEOUT, TimeLimit=" + limit +
                 ": --time is the plan's bound of the work, at most --max-run-seconds)";
-  } else if (state == "NODE_FAIL") {
+  } else if (state == "NODE_FAIL" || state == "PREEMPTED" || state == "BOOT_FAIL") {
+    // The cluster took the run away, not the run's own doing: run it again (under max_attempts),
+    // and it continues from its checkpoint, which lies outside the partial folder.
     const auto fields = show_job(id);
     const std::string node = fields.count("NodeList") ? fields.at("NodeList") : "its node";
-    end.error = slurm_job + " failed: Slurm lost the node it ran on (NODE_FAIL, " + node + ", Reason=" + reason + ")";
+    end.kind = RunEnd::lost;
+    end.error = state == "PREEMPTED" ? slurm_job + " was preempted by Slurm (PREEMPTED, " + node + ")"
+                                     : slurm_job + " lost the node it ran on (" + state + ", " + node +
+                                           ", Reason=" + reason + ")";
   } else if (state == "OUT_OF_MEMORY") {
     end.error = slurm_job + " ran out of memory (OUT_OF_MEMORY): ask for more with --slurm-extra --mem=...";
   } else if (state == "CANCELLED") {

@@ -8,6 +8,8 @@
 // .slurm.log (the batch job's output), .progress.json and .outcome.json (written by `recoat run
 // --progress-file/--outcome`). The Slurm job id is stored with the job ("slurm:ID"), so a
 // server that stops or dies leaves its Slurm jobs running and re-attaches them when it starts.
+// A run the cluster takes away (NODE_FAIL, BOOT_FAIL, PREEMPTED) ends `lost`, so the service
+// re-queues it, and the next batch job continues from DATA/jobs/ID.checkpoint.
 #include <chrono>
 #include <filesystem>
 #include <memory>

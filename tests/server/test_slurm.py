@@ -1,7 +1,7 @@
 """recoat-server's Slurm executor against a real one-node Slurm cluster on localhost (issue 14).
 
 usage: test_slurm.py CASE SERVER CLIENT REPO_ROOT
-CASE: same_as_local | sweep | cancel | restart | failures | refused
+CASE: same_as_local | sweep | cancel | restart | node_lost | failures | refused
 
 Each case starts its own cluster (slurm_cluster.py: munged, slurmctld, slurmd from Debian's
 slurm-wlm) and stops it by process id at the end. Skipped (exit 77) only where the cluster
@@ -208,18 +208,60 @@ def test_restart():
             s.stop()
 
 
-def test_failures():
-    """Slurm's own failures end the job as failed with Slurm's reason: a lost node, the time
-    limit, a batch script that cannot start."""
+def test_node_lost():
+    """A node lost during a run (NODE_FAIL) is the cluster's doing, not the run's: the job is
+    re-queued, waits for a node, continues from its checkpoint, and ends bit for bit as the same
+    spec run straight."""
     with SlurmCluster(cpus=2) as cluster:
-        s = slurm_server(cluster, "--slurm-cpus-per-task", "1", "--max-run-seconds", "60", "--max-simulated-time", "100")
+        s = slurm_server(cluster, "--slurm-cpus-per-task", "1", "--checkpoint-seconds", "0.5")
         try:
-            # The node is lost during a run: slurmd, the job step and the run die at once.
+            job = submit(s, SLOW)
+            checkpoint = os.path.join(s.data, "jobs", job["id"] + ".checkpoint")
+            first = s.wait(job["id"], until=("running",), timeout=120,
+                           predicate=lambda j: j["stage"] == "spread" and j["progress"] > 0.3 and os.path.exists(checkpoint))
+            # slurmd, the job step and the run die at once (SIGKILL): the periodic checkpoint is what is left.
+            cluster.lose_node(job["id"])
+            again = s.wait(job["id"], until=("queued",), timeout=180, predicate=lambda j: j["attempts"] == 2)
+            assert again["slurm_job_id"] != first["slurm_job_id"], again
+            assert os.path.exists(checkpoint), "a re-queued job keeps its checkpoint"
+            log = open(os.path.join(s.data, "server.log")).read()
+            assert "lost the node it ran on (NODE_FAIL" in log and "re-queued" in log, log[-2000:]
+            cluster.start_slurmd()  # the node comes back (ReturnToService=2) and the job runs there
+            j = s.wait(job["id"], timeout=300)
+            assert j["state"] == "succeeded" and j["attempts"] == 2, j
+            assert "continued from a checkpoint" in j["summary"], j["summary"]
+            assert not os.path.exists(checkpoint), "an ended job's checkpoint is removed"
+            _, _, m = s.json("GET", f"/v1/jobs/{job['id']}/metrics")
+            assert m["run"]["resumed_at_step"] > 0 and m["run"]["wall_time_before_resume"] > 0, m["run"]
+
+            straight = s.wait(submit(s, dict(SLOW, name="straight"))["id"], timeout=300)
+            assert straight["state"] == "succeeded" and straight["attempts"] == 1, straight
+            _, _, m2 = s.json("GET", f"/v1/jobs/{straight['id']}/metrics")
+            assert "resumed_at_step" not in m2["run"], m2["run"]
+            for key in ("packing_fraction", "layer_height", "particles", "sublayers", "reservoir_packing_fraction"):
+                assert m[key] == m2[key], (key, m[key], m2[key])
+            assert m["run"]["steps"] == m2["run"]["steps"] and m["run"]["simulated_time"] == m2["run"]["simulated_time"]
+            status, _, a = s.request("GET", f"/v1/jobs/{job['id']}/files/particles.csv")
+            status2, _, b = s.request("GET", f"/v1/jobs/{straight['id']}/files/particles.csv")
+            assert status == status2 == 200 and a == b, "final particles differ from the straight run's"
+        finally:
+            s.stop()
+
+
+def test_failures():
+    """Slurm's own failures end the job as failed with Slurm's reason: a lost node once the
+    attempts are used up, the time limit, a batch script that cannot start."""
+    with SlurmCluster(cpus=2) as cluster:
+        s = slurm_server(cluster, "--slurm-cpus-per-task", "1", "--max-run-seconds", "60", "--max-simulated-time", "100",
+                         "--max-attempts", "1")
+        try:
+            # The node is lost during the job's only allowed run.
             job = submit(s, SLOW)
             s.wait(job["id"], until=("running",), predicate=lambda j: j["progress"] > 0.02, timeout=120)
             cluster.lose_node(job["id"])
             j = s.wait(job["id"], timeout=180)
             assert j["state"] == "failed" and "NODE_FAIL" in j["error"] and "lost the node" in j["error"], j
+            assert "not retried (max_attempts 1)" in j["error"], j
             assert files_left(s, job["id"]) == [f"{job['id']}.slurm.log"], files_left(s, job["id"])
             cluster.start_slurmd()
 
