@@ -88,3 +88,18 @@ class Server:
     def kill(self):
         self.proc.send_signal(signal.SIGKILL)
         self.proc.wait(10)
+
+    def assert_same_run(self, resumed_id, straight_id):
+        """A job continued from a checkpoint ended as the same physics run straight through: the
+        same metrics (the clock's aside), steps and final particles, byte for byte."""
+        _, _, m = self.json("GET", f"/v1/jobs/{resumed_id}/metrics")
+        _, _, m2 = self.json("GET", f"/v1/jobs/{straight_id}/metrics")
+        assert m["run"]["resumed_at_step"] > 0 and m["run"]["wall_time_before_resume"] > 0, m["run"]
+        assert "resumed_at_step" not in m2["run"], m2["run"]
+        for key in ("packing_fraction", "layer_height", "particles", "sublayers", "reservoir_packing_fraction"):
+            assert m[key] == m2[key], (key, m[key], m2[key])
+        assert m["run"]["steps"] == m2["run"]["steps"] and m["run"]["simulated_time"] == m2["run"]["simulated_time"]
+        status, _, a = self.request("GET", f"/v1/jobs/{resumed_id}/files/particles.csv")
+        status2, _, b = self.request("GET", f"/v1/jobs/{straight_id}/files/particles.csv")
+        assert status == status2 == 200 and a == b, "final particles differ from the straight run's"
+        return m

@@ -339,23 +339,13 @@ def test_checkpoint():
         v = s.wait(victim["id"])
         assert v["state"] == "succeeded" and v["attempts"] == 3, v
         assert not os.path.exists(checkpoint), "an ended job's checkpoint is removed"
-        _, _, m = s.json("GET", f"/v1/jobs/{victim['id']}/metrics")
-        validate(m, "metrics.schema.json")
-        assert m["run"]["resumed_at_step"] > 0 and m["run"]["wall_time_before_resume"] > 0, m["run"]
         assert "continued from a checkpoint" in v["summary"], v["summary"]
         assert stopped_at > 0
 
         # The same physics run straight through (another name, so another job).
         straight = s.wait(submit(s, dict(spec, name="straight"))["id"])
         assert straight["state"] == "succeeded", straight
-        _, _, m2 = s.json("GET", f"/v1/jobs/{straight['id']}/metrics")
-        assert "resumed_at_step" not in m2["run"]
-        for key in ("packing_fraction", "layer_height", "particles", "sublayers", "reservoir_packing_fraction"):
-            assert m[key] == m2[key], (key, m[key], m2[key])
-        assert m["run"]["steps"] == m2["run"]["steps"] and m["run"]["simulated_time"] == m2["run"]["simulated_time"]
-        status, _, a = s.request("GET", f"/v1/jobs/{victim['id']}/files/particles.csv")
-        status2, _, b = s.request("GET", f"/v1/jobs/{straight['id']}/files/particles.csv")
-        assert status == status2 == 200 and a == b, "final particles differ from the straight run's"
+        validate(s.assert_same_run(victim["id"], straight["id"]), "metrics.schema.json")
         assert not glob.glob(os.path.join(s.data, "jobs", "*.checkpoint"))
     finally:
         s.stop()

@@ -231,19 +231,9 @@ def test_node_lost():
             assert j["state"] == "succeeded" and j["attempts"] == 2, j
             assert "continued from a checkpoint" in j["summary"], j["summary"]
             assert not os.path.exists(checkpoint), "an ended job's checkpoint is removed"
-            _, _, m = s.json("GET", f"/v1/jobs/{job['id']}/metrics")
-            assert m["run"]["resumed_at_step"] > 0 and m["run"]["wall_time_before_resume"] > 0, m["run"]
-
             straight = s.wait(submit(s, dict(SLOW, name="straight"))["id"], timeout=300)
             assert straight["state"] == "succeeded" and straight["attempts"] == 1, straight
-            _, _, m2 = s.json("GET", f"/v1/jobs/{straight['id']}/metrics")
-            assert "resumed_at_step" not in m2["run"], m2["run"]
-            for key in ("packing_fraction", "layer_height", "particles", "sublayers", "reservoir_packing_fraction"):
-                assert m[key] == m2[key], (key, m[key], m2[key])
-            assert m["run"]["steps"] == m2["run"]["steps"] and m["run"]["simulated_time"] == m2["run"]["simulated_time"]
-            status, _, a = s.request("GET", f"/v1/jobs/{job['id']}/files/particles.csv")
-            status2, _, b = s.request("GET", f"/v1/jobs/{straight['id']}/files/particles.csv")
-            assert status == status2 == 200 and a == b, "final particles differ from the straight run's"
+            s.assert_same_run(job["id"], straight["id"])
         finally:
             s.stop()
 
