@@ -55,8 +55,10 @@ int usage() {
       "  recoat plot DIR\n"
       "  recoat render DIR\n"
       "  recoat analyze PARTICLES.csv|RESULT.h5 --nominal-thickness T0 --window X0:X1,Y0:Y1 -o DIR [--floor Z] [--periodic-y P]\n"
-      "                 [--ray-spacing D] [--profile-cell C] [--bin-size B]   (metres; default: the spec's 2.5e-6, 5e-5, 1e-4)\n",
+      "                 [--ray-spacing D] [--profile-cell C] [--bin-size B]",
       stderr);
+  const LayerMetricsOptions d;  // the spec's metrics defaults, so the text cannot go stale
+  std::fprintf(stderr, "   (metres; default: the spec's %g, %g, %g)\n", d.ray_spacing, d.profile_cell, d.bin_size);
   return 2;
 }
 

@@ -16,6 +16,16 @@ set +e; "$recoat" validate "$tmp/dup.json" 2> "$tmp/err"; rc=$?; set -e
 grep -q "blade.speed" "$tmp/err" || { echo "duplicate key: error does not name blade.speed"; cat "$tmp/err"; exit 1; }
 set +e; "$recoat" frobnicate 2> /dev/null; rc=$?; set -e
 [ "$rc" -eq 2 ] || { echo "unknown command: exit $rc"; exit 1; }
+# The usage names analyze's defaults: they are the spec schema's metrics defaults.
+set +e; "$recoat" 2> "$tmp/usage"; set -e
+/usr/bin/python3 - "$tmp/usage" "$examples/../schemas/recoating-spec.schema.json" <<'PY'
+import json, re, sys
+said = re.search(r"default: the spec's ([^,]+), ([^,]+), ([^)]+)\)", open(sys.argv[1]).read())
+assert said, "the usage does not name analyze's defaults"
+m = json.load(open(sys.argv[2]))["properties"]["metrics"]["properties"]
+want = [m[k]["default"] for k in ("ray_spacing", "profile_cell", "bin_size")]
+assert [float(x) for x in said.groups()] == want, (said.groups(), want)
+PY
 # 8 x 4 x 3 spheres of d = 50 um on a simple cubic lattice: Phi_t0 = pi/6 = 0.5236.
 /usr/bin/python3 - "$tmp/lattice.csv" <<'PY'
 import sys
