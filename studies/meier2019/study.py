@@ -89,8 +89,9 @@ SWEEPS = [
 
 
 # Every recoating sweep starts from the paper's reference with a reservoir that holds the dose: the
-# example's 21,000 particles hold 60 % of it, and the blade then sweeps the whole reservoir
-# (README.md, "The reservoir's depth"). A sweep's own changes come after (and may set it again).
+# paper's 21,000 particles hold 60 % of it, and the blade then sweeps the whole reservoir
+# (README.md, "The reservoir's depth"). The example has 42,000 too since 2026-12-18; set here all the
+# same, so that the study's specs do not follow the example's count. A sweep's own changes come after.
 RESERVOIR_PARTICLES = 42000
 BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES}
 # Sweeps that are reported but never submitted: runs kept from before a base change.
