@@ -24,6 +24,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 import urllib.request
@@ -242,6 +243,51 @@ def current_runs(base_file=REFERENCE, deep_bed=DEEP_BED):
     return out
 
 
+def planned_particle_steps(recoat, spec):
+    """The engine's bound of a spec's work (`recoat validate`: "at most N steps = X particle-steps")."""
+    with tempfile.NamedTemporaryFile("w", suffix=".json") as f:
+        json.dump(spec, f)
+        f.flush()
+        out = subprocess.run([recoat, "validate", f.name], capture_output=True, text=True).stdout
+    words = out.replace(",", " ").split()
+    return float(words[words.index("particle-steps") - 1]) if "particle-steps" in words else None
+
+
+def time_left(sweeps, recoat, base_file=REFERENCE, deep_bed=DEEP_BED):
+    """How much of the study is left, in runs and in worker-hours: each missing run's planned work
+    (`recoat validate`, a bound) at the median wall time per planned particle-step of the recoating
+    runs kept so far at its surface energy (the bound is looser where adhesion is strong), or of all
+    of them (1 thread each, beside another study job). A run whose physics another sweep holds is
+    not counted: `sync` copies it. Runs in progress count whole."""
+    if not os.path.exists(recoat):
+        return f"study: time left not estimated ({recoat} is not built)"
+    have = {}
+    for _, spec, metrics, _ in saved_runs(RUNS):
+        have[canonical(dict(spec, name=""))] = (spec, metrics.get("run", {}).get("wall_time"))
+    missing = {}
+    for entry in sweeps:
+        if entry[0] in ARCHIVED:
+            continue
+        for spec in combinations(sweep_base(entry, base_file, deep_bed), entry[3]):
+            key = canonical(dict(spec, name=""))
+            if key not in have:
+                missing[key] = spec
+    gamma = lambda spec: spec.get("contact", {}).get("surface_energy", GAMMA0)  # noqa: E731 (the spec default)
+    rates = {}
+    for spec, wall in have.values():
+        if wall and spec.get("kind") == "recoating" and (planned := planned_particle_steps(recoat, spec)):
+            rates.setdefault(gamma(spec), []).append(wall / planned)
+    every = sorted(r for values in rates.values() for r in values)
+    if not missing or not every:
+        return f"study: {len(missing)} runs left"
+    median = lambda values: sorted(values)[len(values) // 2]  # noqa: E731
+    seconds = sum((planned_particle_steps(recoat, spec) or 0) * median(rates.get(gamma(spec), every))
+                  for spec in missing.values())
+    span = lambda t: f"{t / 3600:.0f} h" if t >= 36000 else f"{t / 3600:.1f} h" if t >= 3600 else f"{t / 60:.1f} min"  # noqa: E731
+    return (f"study: {len(missing)} runs left, about {span(seconds)} of one worker ({span(seconds / 2)} on 2 workers) "
+            f"at the wall time per planned particle-step of the {len(every)} recoating runs so far")
+
+
 def canonical(spec):
     """The spec's text as recoat-client hashes it (nlohmann's dump(): sorted keys, no spaces)."""
     return json.dumps(spec, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
@@ -344,6 +390,7 @@ def main():
                 n *= len(values.split(","))
             print(f"tier {tier}  {name:22s} {done.get('meier2019-' + name, 0):3d} of {n:3d} runs done  changes {changes}  "
                   f"vary {[f for f, _ in vary]}")
+        print(time_left(sweeps, os.path.join(a.build, "runner", "recoat"), a.base, a.deep_bed))
         return
     proc = None
     url = a.server

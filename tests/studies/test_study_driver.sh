@@ -37,6 +37,14 @@ for sha in (r["spec_sha256"] for r in rows):
     assert float(row["packing_fraction.mean"]) == m["packing_fraction"]["mean"]
 print("first run: 24 runs saved")
 PY
+# `list` says what is left: nothing of the two sweeps run, and of one never run its 4 runs, timed at
+# the rates of the 12 recoating runs kept.
+lst=(/usr/bin/python3 "$root/studies/meier2019/study.py" list --build "$build" --base "$root/tests/server/tiny.json"
+     --deep-bed "$root/tests/studies/tiny-deep-bed.json" --results "$tmp/results")
+"${lst[@]}" --only reference,bulk-packing | tail -1 | grep -qx "study: 0 runs left" || { "${lst[@]}" --only reference,bulk-packing; exit 1; }
+left=$("${lst[@]}" --only reference,friction-1.5x | tail -1)
+[[ "$left" =~ ^study:\ 4\ runs\ left,\ about\ ([0-9.]+)\ (min|h)\ of\ one\ worker.*of\ the\ 12\ recoating\ runs ]] &&
+  [ "${BASH_REMATCH[1]}" != "0.0" ] || { echo "list: $left"; exit 1; }
 # A sweep whose combinations another sweep has already run (same spec but its name) copies them in
 # under its own name and hash instead of running them again; nothing else is copied.
 /usr/bin/python3 - "$root/studies/meier2019" "$tmp/results" "$root/tests/server/tiny.json" <<'PY'
