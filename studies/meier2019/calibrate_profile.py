@@ -121,7 +121,10 @@ def summary(rows):
             m, s = ms(rs, k)
             cols.append(f"{m:.3f} +- {s:.3f}" if s == s else f"{m:.3f}")
         out.append(f"| {g:g} | {ray * 1e6:g} | {cell * 1e6:g} | {len(rs)} | " + " | ".join(cols) + " |")
-    out += ["", "| cell [um] | misfit, every statement | misfit without the 4 gamma_0 height |", "|---|---|---|"]
+    # The last column leaves out the one statement no cell moves much (std Phi_t at 4 gamma_0: the
+    # cell changes it only through the bins' height t).
+    out += ["", "| cell [um] | misfit, every statement | misfit without the 4 gamma_0 height | "
+            "misfit without the 4 gamma_0 std Phi_t |", "|---|---|---|---|"]
     for cell in sorted({c for _, _, c in groups}):
         misses = []
         for g, k, kind, value in STATEMENTS:
@@ -133,7 +136,8 @@ def summary(rows):
             misses.append(((g, k), 0.0 if ok else (m - value) / value))
         rms = lambda xs: (sum(x * x for x in xs) / len(xs)) ** 0.5 if xs else float("nan")  # noqa: E731
         out.append(f"| {cell * 1e6:g} | {rms([x for _, x in misses]):.3f} | "
-                   f"{rms([x for key, x in misses if key != (4, 't_over_t0')]):.3f} |")
+                   f"{rms([x for key, x in misses if key != (4, 't_over_t0')]):.3f} | "
+                   f"{rms([x for key, x in misses if key != (4, 'phi_t_std')]):.3f} |")
     return "\n".join(out)
 
 
