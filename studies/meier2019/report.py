@@ -283,7 +283,7 @@ def clean_wall(run, intervals):
 def sleep_pairs(runs, intervals=()):
     """Issue 16, lever 5: each `sleep-on` run against its twin in `reference` (same gamma and seed, both
     1 thread beside one other study job). Returns the markdown of the per-seed pairs and of the bias
-    (mean paired difference +- its standard error) against the seed spread of the twins."""
+    (mean paired difference +- its standard error) against the seed spread of the reference at that gamma."""
     keys = (("phi", "<Phi_t>", "{:+.4f}"), ("phi_std", "std Phi_t", "{:+.4f}"), ("t_over_t0", "t / t0", "{:+.3f}"),
             ("z_std", "std z_int / d_max,0", "{:+.3f}"))
 
@@ -307,14 +307,14 @@ def sleep_pairs(runs, intervals=()):
         mark = "" if clean else " (beside other work)"
         out.append(f"| {on['gamma']:g} | {on['seed']} | {on['steps']:,} / {off['steps']:,} | {on['wall_time']:.0f} / "
                    f"{off['wall_time']:.0f}{mark} | {forces(on):.0f} / {forces(off):.0f} | {on['wall_time'] / off['wall_time']:.3f} |{cells}")
-    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean of the clean pairs) | quantity | seed std (off) | bias of sleeping | / seed std |",
+    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean of the clean pairs) | quantity | seed std (reference) | bias of sleeping | / seed std |",
             "|---|---|---|---|---|---|---|"]
     for g, pairs in sorted(groups.items()):
         ratios = [on["wall_time"] / off["wall_time"] for on, off, clean in pairs if clean]
         ratio = f"{statistics.mean(ratios):.3f} ({len(ratios)})" if ratios else "- (none clean)"
         for k, label, fmt in keys:
             diffs = [on[k] - off[k] for on, off, _ in pairs]
-            floor = Stat([off[k] for _, off, _ in pairs]).sd
+            floor = Stat([r[k] for r in pick(runs, "reference", g)]).sd  # every reference seed, not only the paired ones
             bias = statistics.mean(diffs)
             se = statistics.stdev(diffs) / len(diffs) ** 0.5 if len(diffs) > 1 else float("nan")
             rel = abs(bias) / floor if floor == floor and floor > 0 else float("nan")
