@@ -22,6 +22,13 @@ std::string num(double v) {
   return o.str();
 }
 
+// "[lo, hi] unit", with "(" / ")" for open ends.
+std::string range_text(double lo, double hi, bool lo_open, bool hi_open, const char* unit) {
+  std::string range = (lo_open ? "(" : "[") + num(lo) + ", " + (hi == kInf ? "inf" : num(hi)) + (hi_open ? ")" : "]");
+  if (*unit) range += std::string(" ") + unit;
+  return range;
+}
+
 // Reads one JSON object, remembering which keys were used so that unknown ones (typos) are
 // reported, and checking each value's type and range against the field's declaration.
 class Reader {
@@ -49,11 +56,16 @@ class Reader {
     const double x = v->get<double>();
     const bool ok = std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
     if (!ok) {
-      std::string range = (lo_open ? "(" : "[") + num(lo) + ", " + (hi == kInf ? "inf" : num(hi)) + (hi_open ? ")" : "]");
-      if (*unit) range += std::string(" ") + unit;
-      bad(key, *v, range);
+      bad(key, *v, range_text(lo, hi, lo_open, hi_open, unit));
     }
     return x;
+  }
+  // A number the schema lists as required: missing or null is an error naming the field.
+  double required_number(const char* key, double lo, double hi, bool lo_open, bool hi_open, const char* unit) {
+    const json* v = get(key);
+    if (v && !v->is_null()) return number(key, 0.0, lo, hi, lo_open, hi_open, unit);
+    errors_.push_back({at(key), "(missing)", "required: a number in " + range_text(lo, hi, lo_open, hi_open, unit)});
+    return 0.0;
   }
   std::optional<double> optional_number(const char* key, double lo, double hi, bool lo_open, const char* unit) {
     const json* v = get(key);
@@ -318,7 +330,7 @@ CustomSpec parse_custom_spec(const json& j) {
     q.position = p.vec3("position", Vec3::Zero());
     q.velocity = p.vec3("velocity", Vec3::Zero());
     q.angular_velocity = p.vec3("angular_velocity", Vec3::Zero());
-    q.radius = p.number("radius", 0.0, 0, 1, true, false, "m");
+    q.radius = p.required_number("radius", 0, 1, true, false, "m");
     q.material = static_cast<int>(p.integer("material", 0, 0, 1000));
     q.fixed = p.boolean("fixed", false);
     p.finish();
@@ -342,7 +354,7 @@ CustomSpec parse_custom_spec(const json& j) {
     w.finish();
     s.walls.push_back(wall);
   }
-  c.duration = root.number("duration", 0.0, 0, 1e3, true, false, "s");
+  c.duration = root.required_number("duration", 0, 1e3, true, false, "s");
   Reader out = root.object("output");
   c.snapshot_interval = out.number("interval", 0.0, 0, 1e3, false, false, "s (0: start and end only)");
   out.finish();

@@ -136,11 +136,13 @@ def saved_runs(runs_dir):
                json.load(open(job_path)) if os.path.exists(job_path) else {})
 
 
-def seed_csv(path, vary):
-    """results/SWEEP.csv from the runs kept in results/runs/ (recoat-client keeps the rows whose
-    spec_sha256 is one of this sweep's combinations and ignores the others)."""
+def seed_csv(path, vary, combination_hashes):
+    """results/SWEEP.csv from this sweep's runs already kept in results/runs/ (recoat-client keeps
+    those rows with --resume), so that a sweep's table never lists another sweep's runs."""
     rows = []
     for sha, spec, metrics, job in saved_runs(RUNS):
+        if sha not in combination_hashes:
+            continue
         row = {"job": job["id"], "state": "succeeded", "spec_sha256": sha}
         for field, _ in vary:
             node = spec
@@ -433,7 +435,7 @@ def main():
                 json.dump(base, f, indent=2)
             table = os.path.join(RESULTS, f"{name}.csv")
             reuse_runs(base, vary)
-            seed_csv(table, vary)
+            seed_csv(table, vary, {hashlib.sha256(canonical(c).encode()).hexdigest() for c in combinations(base, vary)})
             if name in ARCHIVED:
                 continue
             args = [os.path.join(a.build, "client", "recoat-client"), "--server", url, "sweep", spec_path]

@@ -134,6 +134,37 @@ TEST(SpecJson, SyntaxErrorsGiveLineAndColumnNotTheLibrarysWords) {
   }
 }
 
+// What the custom schema requires is required by the parser too, not left to a later plan
+// (fuzz_spec found a custom spec without "duration" that parsed with duration 0).
+TEST(SpecJson, ACustomSpecsRequiredFieldsAreNamedWhenMissing) {
+  const json valid = json::parse(R"({"kind": "custom", "particles": [{"radius": 1e-5}], "duration": 1e-4})");
+  EXPECT_EQ(parse_custom_spec(valid).duration, 1e-4);
+  auto errors = [](const json& j) {
+    try {
+      parse_custom_spec(j);
+    } catch (const InvalidScene& e) {
+      return e.errors();
+    }
+    return std::vector<FieldError>{};
+  };
+  json no_duration = valid;
+  no_duration.erase("duration");
+  json null_duration = valid;
+  null_duration["duration"] = nullptr;
+  json no_radius = valid;
+  no_radius["particles"][0].erase("radius");
+  json no_particles = valid;
+  no_particles.erase("particles");
+  for (const auto& [spec, field] : {std::pair{no_duration, "duration"}, std::pair{null_duration, "duration"},
+                                    std::pair{no_radius, "particles[0].radius"}, std::pair{no_particles, "particles"}}) {
+    const auto e = errors(spec);
+    ASSERT_EQ(e.size(), 1u) << spec.dump();
+    EXPECT_EQ(e[0].field, field);
+    EXPECT_NE(e[0].allowed.find(field == std::string("particles") ? "particle" : "required"), std::string::npos)
+        << e[0].allowed;
+  }
+}
+
 TEST(SpecJson, CrossFieldChecksComeFromTheEngine) {
   const auto e = errors_of({{"bed", {{"nominal_thickness", 5e-6}}}, {"blade", {{"gap", 0}}}});
   EXPECT_NE(find(e, "bed.nominal_thickness"), nullptr);
