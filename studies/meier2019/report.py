@@ -291,8 +291,12 @@ def sleep_pairs(runs, intervals=()):
         return sum(s.get("forces", 0.0) for s in r["metrics"]["run"].get("stages", []))
 
     groups = {}
+    same_work = [r["wall_time"] for r in pick(runs, "reference", 1.0)]
+    spread = (f"the reference's gamma_0 runs took from {min(same_work):,.0f} to {max(same_work):,.0f} s, depending "
+              "on what ran beside them" if len(same_work) > 1 else "they depend on what runs beside them")
     out = ["Sleep on against off, paired per seed (the `sleep-on` sweep against `reference`; 1 thread each, "
-           "each beside one other study job).\n",
+           f"each beside one other study job). The wall times here do not measure sleeping's speed ({spread}); "
+           "it is measured idle in `bench/results/paper-sleep-42000/`.\n",
            "| gamma / gamma_0 | seed | steps on / off | wall on / off [s] | forces on / off [s] | on / off (wall) |"
            + "".join(f" {label} on / off |" for _, label, _ in keys),
            "|---|---|---|---|---|---|" + "---|" * len(keys)]
@@ -307,18 +311,27 @@ def sleep_pairs(runs, intervals=()):
         mark = "" if clean else " (beside other work)"
         out.append(f"| {on['gamma']:g} | {on['seed']} | {on['steps']:,} / {off['steps']:,} | {on['wall_time']:.0f} / "
                    f"{off['wall_time']:.0f}{mark} | {forces(on):.0f} / {forces(off):.0f} | {on['wall_time'] / off['wall_time']:.3f} |{cells}")
-    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean of the clean pairs) | quantity | seed std (reference) | bias of sleeping | / seed std |",
-            "|---|---|---|---|---|---|---|"]
+    # Sleeping changes the trajectory from the first sleeper on, so a pair is two realisations of
+    # one powder: both arms estimate the seed-to-seed spread. With 3 seeds one arm's estimate is
+    # rough (its chi-square has 2 degrees of freedom), so the spread of both arms pooled is shown too.
+    out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean of the clean pairs) | quantity | seed std (reference) "
+            "| seed std (both arms pooled) | bias of sleeping | / its std error | / seed std (reference) | / seed std (pooled) |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
     for g, pairs in sorted(groups.items()):
         ratios = [on["wall_time"] / off["wall_time"] for on, off, clean in pairs if clean]
         ratio = f"{statistics.mean(ratios):.3f} ({len(ratios)})" if ratios else "- (none clean)"
         for k, label, fmt in keys:
             diffs = [on[k] - off[k] for on, off, _ in pairs]
             floor = Stat([r[k] for r in pick(runs, "reference", g)]).sd  # every reference seed, not only the paired ones
+            arm_on = Stat([on[k] for on, _, _ in pairs]).sd
+            pooled = ((floor ** 2 + arm_on ** 2) / 2) ** 0.5 if len(pairs) > 1 else float("nan")
             bias = statistics.mean(diffs)
             se = statistics.stdev(diffs) / len(diffs) ** 0.5 if len(diffs) > 1 else float("nan")
-            rel = abs(bias) / floor if floor == floor and floor > 0 else float("nan")
-            out.append(f"| {g:g} | {len(pairs)} | {ratio} | {label} | {floor:.4f} | {fmt.format(bias)} +- {se:.4f} | {rel:.2f} |")
+
+            def ratio_of(x, y):
+                return abs(x) / y if y == y and y > 0 else float("nan")
+            out.append(f"| {g:g} | {len(pairs)} | {ratio} | {label} | {floor:.4f} | {pooled:.4f} | {fmt.format(bias)} +- {se:.4f} "
+                       f"| {ratio_of(bias, se):.2f} | {ratio_of(bias, floor):.2f} | {ratio_of(bias, pooled):.2f} |")
     return "\n".join(out) + "\n", sum(len(p) for p in groups.values())
 
 
