@@ -8,6 +8,7 @@
 #include "recoat/layer_metrics.hpp"
 #include "recoat/recoating.hpp"
 #include "beds.hpp"
+#include "process/layout.hpp"
 
 namespace recoat {
 namespace {
@@ -84,6 +85,60 @@ TEST(Recoating, DoseBeyondThePowderIsReported) {
   const auto it = std::find_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) { return w.rfind("dose:", 0) == 0; });
   ASSERT_NE(it, r.warnings.end());
   EXPECT_NE(it->find("above the bed edges"), std::string::npos) << *it;
+}
+
+// The heap the blade pushes climbs its face; at ten times the paper's speed it rose past a 0.1 mm
+// ceiling above the blade and 6 % of a 42,000-particle reservoir left the domain. The headroom is
+// twice the height a particle thrown at the blade's speed rises, and at least the 0.1 mm the
+// paper's speed always had.
+TEST(Recoating, HeadroomAboveTheBladeGrowsWithItsSpeed) {
+  RecoatingSpec s = small_bed();
+  const double volume = 1e-12;
+  const process::Layout slow = process::Layout::of(s, volume);
+  const double top = std::max(slow.grid_top, s.blade_gap + s.blade_height);
+  EXPECT_EQ(slow.z_max, top + 1e-4);  // 10 mm/s: as before
+  s.blade_speed = 0.1;
+  const process::Layout fast = process::Layout::of(s, volume);
+  EXPECT_NEAR(fast.z_max - top, 2 * 0.1 * 0.1 / (2 * 9.81), 1e-12);
+  EXPECT_EQ(fast.grid_top, slow.grid_top);  // nothing else moves
+  EXPECT_EQ(fast.z_min, slow.z_min);
+}
+
+TEST(Recoating, LostPowderIsReportedWithTheFaceItLeftThrough) {
+  RecoatingSpec s = small_bed();  // 1,300 particles: from 2 lost on
+  const process::Layout l = process::Layout::of(s, 1e-12);
+  auto at = [](double x, double z) {
+    RemovedParticle r;
+    r.position = Vec3(x, 1e-4, z);
+    return r;
+  };
+  EXPECT_EQ(process::lost_warning(s, l, {}), "");
+  EXPECT_EQ(process::lost_warning(s, l, {at(0.5e-3, l.z_max + 1e-6)}), "");  // one: the known squeeze
+  const std::string w = process::lost_warning(
+      s, l, {at(0.5e-3, l.z_max + 1e-6), at(-0.5e-3, l.z_max), at(0.2e-3, l.z_min - 1e-6), at(l.x_min - 1e-6, 0.0)});
+  EXPECT_EQ(w.rfind("lost: 4 particles (", 0), 0u) << w;
+  EXPECT_NE(w.find("2 through its top"), std::string::npos) << w;
+  EXPECT_NE(w.find("1 through its floor, 1 through its left end, 0 elsewhere"), std::string::npos) << w;
+  EXPECT_NE(w.find("raise blade.height"), std::string::npos) << w;
+  const std::string floor_only = process::lost_warning(s, l, {at(0.2e-3, l.z_min - 1e-6), at(0.3e-3, l.z_min - 1e-6)});
+  EXPECT_NE(floor_only.find("0 through its top"), std::string::npos) << floor_only;
+  EXPECT_EQ(floor_only.find("blade.height"), std::string::npos) << floor_only;
+}
+
+// End to end at ten times the paper's speed, with a blade low enough (0.2 mm) that the powder
+// thrown over it rises past a 0.1 mm ceiling (it lost 261 of the 1,300 particles there, 20 %):
+// the powder stays in the domain.
+TEST(Recoating, TenTimesTheBladeSpeedKeepsThePowder) {
+  RecoatingSpec s = small_bed();
+  s.blade_speed = 0.1;
+  s.blade_height = 200e-6;
+  const RecoatingResult r = run_recoating(s);
+  const process::Layout l = process::Layout::of(s, 1e-12);
+  std::size_t through_top = 0;
+  for (const auto& q : r.lost_particles) through_top += q.position.z() >= l.z_max;
+  EXPECT_EQ(through_top, 0u) << r.particles_lost << " lost";
+  EXPECT_LE(r.particles_lost, 2u);
+  for (const auto& w : r.warnings) EXPECT_NE(w.rfind("lost:", 0), 0u) << w;
 }
 
 TEST(Recoating, BadSpecNamesEachField) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 namespace recoat::process {
 namespace {
@@ -40,7 +41,12 @@ Layout Layout::of(const RecoatingSpec& s, double particle_volume) {
   l.x_min = l.xr0 - s.blade_thickness - l.w;
   l.x_max = s.bed_length + l.w + s.overflow_length;
   l.z_min = std::min(l.piston_top, -s.nominal_thickness) - 4 * l.w;
-  l.z_max = std::max(l.grid_top, s.blade_gap + s.blade_height) + 1e-4;
+  // Headroom above the blade's top: the heap the blade pushes climbs its face, and at ten times
+  // the paper's speed it rose past a 0.1 mm ceiling and 6 % of the powder left the domain (a
+  // 42,000-particle run at 0.1 m/s). A particle thrown at the blade's speed rises V_B^2 / 2g; twice
+  // that, at least 0.1 mm (the paper's speed keeps the 0.1 mm it always had).
+  const double g = Scene{}.gravity.norm();
+  l.z_max = std::max(l.grid_top, s.blade_gap + s.blade_height) + std::max(1e-4, s.blade_speed * s.blade_speed / g);
   return l;
 }
 
@@ -90,6 +96,23 @@ Domain reservoir_domain(const RecoatingSpec& s, const Layout& l) {
   d.periodic[1] = true;
   d.periodic[2] = false;
   return d;
+}
+
+std::string lost_warning(const RecoatingSpec& s, const Layout& l, const std::vector<RemovedParticle>& lost) {
+  if (lost.empty() || static_cast<double>(lost.size()) < 1e-3 * static_cast<double>(s.particles)) return "";
+  std::size_t top = 0, floor = 0, left = 0;
+  for (const auto& r : lost) {
+    if (r.position.z() >= l.z_max) ++top;
+    else if (r.position.z() <= l.z_min) ++floor;
+    else if (r.position.x() <= l.x_min) ++left;
+  }
+  std::ostringstream w;
+  w << "lost: " << lost.size() << " particles (" << 100.0 * static_cast<double>(lost.size()) / static_cast<double>(s.particles)
+    << " % of the powder) left the domain other than through the overflow: " << top << " through its top (z = "
+    << 1e3 * l.z_max << " mm), " << floor << " through its floor, " << left << " through its left end, "
+    << lost.size() - top - floor - left << " elsewhere; the layer got less powder than the dose";
+  if (top > 0) w << ". Through the top: the powder rose above the blade; raise blade.height";
+  return w.str();
 }
 
 double blade_travel(const RecoatingSpec& s, const Layout& l) {

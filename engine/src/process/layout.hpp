@@ -3,6 +3,7 @@
 // reservoir's first settle, the whole process) and every bound on it (plan_recoating) takes its
 // walls, domain, blade travel and dose from here.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "recoat/recoating.hpp"
@@ -35,6 +36,12 @@ Domain process_domain(const RecoatingSpec& s, const Layout& l);
 // valid start of the whole scene; and nothing in it depends on the bed, blade, dose or layer.
 std::vector<Wall> reservoir_walls(const RecoatingSpec& s, const Layout& l);
 Domain reservoir_domain(const RecoatingSpec& s, const Layout& l);
+
+// Particles lost (out of the domain, not into the overflow) are powder the layer did not get. A
+// few per run are the known squeeze at the reservoir wall (ARCHITECTURE.md, "Where losses come
+// from"); from 0.1 % of the powder on, the scene does not hold its powder, and the warning says
+// through which face it left. "" below that.
+std::string lost_warning(const RecoatingSpec& s, const Layout& l, const std::vector<RemovedParticle>& lost);
 
 // The blade's path: from its parked place left of the reservoir to past the right bed wall.
 double blade_travel(const RecoatingSpec& s, const Layout& l);

@@ -322,6 +322,7 @@ class RecoatingRun {
         out_.lost_particles.back().time += time_offset_;
       }
     }
+    if (auto w = lost_warning(s_, l_, out_.lost_particles); !w.empty()) stages_.warnings.push_back(std::move(w));
     out_.time_step = process_->time_step();
     out_.threads = process_->threads();
     out_.steps = steps_offset_ + process_->steps_done();
