@@ -22,7 +22,7 @@ namespace {
 const char* kUsage =
     "usage: recoat-client [--server URL] [--token TOKEN] [--json] COMMAND ...\n"
     "  submit SPEC.json [--wait] [--key IDEMPOTENCY_KEY]   queue a job, print its id\n"
-    "  status ID                                          state, progress, stage, times\n"
+    "  status ID                                          state, progress, stage; once done its summary and warnings\n"
     "  list [--state S] [--limit N] [--all]               jobs in submission order\n"
     "  wait ID [--timeout S]                              a progress bar until the job ends\n"
     "  metrics ID                                         the metrics document\n"
@@ -66,6 +66,15 @@ std::string status_line(const json& j) {
   if (j["error"].is_string()) s << "  (" << j["error"].get<std::string>() << ")";
   s << "\n";
   return s.str();
+}
+
+// A succeeded job's summary and warnings, as `recoat run` prints them.
+std::string outcome_text(const json& j) {
+  std::string text = j.contains("summary") && j["summary"].is_string() ? j["summary"].get<std::string>() : "";
+  if (j.contains("warnings") && j["warnings"].is_array())
+    for (const auto& w : j["warnings"])
+      if (w.is_string()) text += "warning: " + w.get<std::string>() + "\n";
+  return text;
 }
 
 int exit_for_state(const std::string& state) {
@@ -359,13 +368,13 @@ int run(const Options& o) {
       return ok;
     }
     j = wait_for(c, j["id"], 0, o.json_out);
-    print(o, j, status_line(j) + (j.contains("summary") ? j["summary"].get<std::string>() : ""));
+    print(o, j, status_line(j) + outcome_text(j));
     return exit_for_state(j["state"]);
   }
   if (cmd == "status") {
     need(1);
     const json j = c.job(a[1]);
-    print(o, j, status_line(j));
+    print(o, j, status_line(j) + outcome_text(j));
     return ok;
   }
   if (cmd == "list") {
@@ -397,7 +406,7 @@ int run(const Options& o) {
       if (a[i] == "--timeout" && i + 1 < a.size()) timeout = std::atof(a[++i].c_str());
       else throw ClientError(usage, 0, "wait: unexpected " + a[i]);
     const json j = wait_for(c, a[1], timeout, o.json_out);
-    print(o, j, status_line(j));
+    print(o, j, status_line(j) + outcome_text(j));
     return exit_for_state(j["state"]);
   }
   if (cmd == "metrics") {

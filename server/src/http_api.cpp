@@ -42,6 +42,14 @@ json job_json(const JobRecord& j) {
   if (j.state == JobState::succeeded) {
     out["wall_time"] = j.wall_time;
     out["summary"] = j.summary;
+    // What the run warned about (a settle at its time limit, a dose beyond the reservoir, lost
+    // powder) is in its metrics; the job says it too, so that nobody has to open them to see it.
+    const json m = json::parse(j.metrics, nullptr, false);
+    json warnings = json::array();
+    if (m.is_object() && m.contains("warnings") && m["warnings"].is_array())
+      for (const auto& w : m["warnings"])
+        if (w.is_string()) warnings.push_back(w);
+    out["warnings"] = warnings;
   }
   return out;
 }

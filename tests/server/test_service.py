@@ -415,6 +415,9 @@ def test_api():
         job = s.wait(submit(s, tiny())["id"])
         assert job["state"] == "succeeded"
         jid = job["id"]
+        validate(job, "job.schema.json")
+        _, _, m = s.json("GET", f"/v1/jobs/{jid}/metrics")
+        assert job["warnings"] == m["warnings"], (job["warnings"], m["warnings"])  # the job says what its metrics say
         status, _, spec_back = s.json("GET", f"/v1/jobs/{jid}/spec")  # the submitted document, verbatim
         assert status == 200 and spec_back == tiny(), spec_back
         # Every documented path answers (an unknown job: 404 from the route, not a missing route).
@@ -513,6 +516,19 @@ def test_api():
         assert len(beds) == 1 and beds[0].endswith(".bed"), beds
         r = client(s, "--json", "submit", spec, "--wait")
         assert r.returncode == 0 and json.loads(r.stdout)["state"] == "succeeded", r
+    finally:
+        s.stop()
+    # A run that warns (200 particles hold less than the dose) says so in its job and in the
+    # client's report of it, as `recoat run` would (a server of its own: its settled bed is another).
+    s = Server(SERVER, args=["--job-threads", "1"])
+    try:
+        short = s.wait(submit(s, tiny(powder__particles=200, blade__speed=0.1))["id"])
+        assert short["state"] == "succeeded", short
+        validate(short, "job.schema.json")
+        assert any(w.startswith("dose:") for w in short["warnings"]), short
+        for args in (("status", short["id"]), ("wait", short["id"])):
+            r = client(s, *args)
+            assert r.returncode == 0 and any(line.startswith("warning: dose:") for line in r.stdout.splitlines()), r
     finally:
         s.stop()
 
