@@ -317,6 +317,9 @@ def sleep_pairs(runs, intervals=()):
     out += ["", "| gamma / gamma_0 | pairs | wall on / off (mean of the clean pairs) | quantity | seed std (reference) "
             "| seed std (both arms pooled) | bias of sleeping | / its std error | / seed std (reference) | / seed std (pooled) |",
             "|---|---|---|---|---|---|---|---|---|---|"]
+    def ratio_of(x, y):
+        return abs(x) / y if y == y and y > 0 else float("nan")
+
     for g, pairs in sorted(groups.items()):
         ratios = [on["wall_time"] / off["wall_time"] for on, off, clean in pairs if clean]
         ratio = f"{statistics.mean(ratios):.3f} ({len(ratios)})" if ratios else "- (none clean)"
@@ -327,9 +330,6 @@ def sleep_pairs(runs, intervals=()):
             pooled = ((floor ** 2 + arm_on ** 2) / 2) ** 0.5 if len(pairs) > 1 else float("nan")
             bias = statistics.mean(diffs)
             se = statistics.stdev(diffs) / len(diffs) ** 0.5 if len(diffs) > 1 else float("nan")
-
-            def ratio_of(x, y):
-                return abs(x) / y if y == y and y > 0 else float("nan")
             out.append(f"| {g:g} | {len(pairs)} | {ratio} | {label} | {floor:.4f} | {pooled:.4f} | {fmt.format(bias)} +- {se:.4f} "
                        f"| {ratio_of(bias, se):.2f} | {ratio_of(bias, floor):.2f} | {ratio_of(bias, pooled):.2f} |")
     return "\n".join(out) + "\n", sum(len(p) for p in groups.values())

@@ -241,7 +241,7 @@ def current_runs(base_file=REFERENCE, deep_bed=DEEP_BED):
     out = {}
     for entry in SWEEPS:
         for spec in combinations(sweep_base(entry, base_file, deep_bed), entry[3]):
-            out[hashlib.sha256(canonical(spec).encode()).hexdigest()] = entry[0]
+            out[spec_hash(spec)] = entry[0]
     return out
 
 
@@ -295,6 +295,11 @@ def canonical(spec):
     return json.dumps(spec, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
 
 
+def spec_hash(spec):
+    """The spec's SHA-256 as recoat-client and the server key it (of its canonical text)."""
+    return hashlib.sha256(canonical(spec).encode()).hexdigest()
+
+
 def combinations(base, vary):
     """Every spec of a sweep, as recoat-client builds them (first --vary slowest)."""
     specs = [base]
@@ -323,7 +328,7 @@ def reuse_runs(base, vary):
     copied = 0
     for spec in combinations(base, vary):
         text = canonical(spec)
-        sha = hashlib.sha256(text.encode()).hexdigest()
+        sha = spec_hash(spec)
         source = by_physics.get(canonical({k: v for k, v in spec.items() if k != "name"}))
         if source is None or source == sha or os.path.exists(os.path.join(RUNS, sha, "metrics.json")):
             continue
@@ -435,7 +440,7 @@ def main():
                 json.dump(base, f, indent=2)
             table = os.path.join(RESULTS, f"{name}.csv")
             reuse_runs(base, vary)
-            seed_csv(table, vary, {hashlib.sha256(canonical(c).encode()).hexdigest() for c in combinations(base, vary)})
+            seed_csv(table, vary, {spec_hash(c) for c in combinations(base, vary)})
             if name in ARCHIVED:
                 continue
             args = [os.path.join(a.build, "client", "recoat-client"), "--server", url, "sweep", spec_path]
