@@ -45,11 +45,20 @@ def gammas(values):
     return ",".join(repr(g) for g in values)
 
 
+# Tier 2 and the rolling sweeps run at half the paper's width (5 x 0.5 mm, periodic in y; half the
+# particles for the same reservoir depth), each against `reference-half-width`, the reference re-run
+# at that width with its 3 seeds: a paper-scale run is about a worker-hour (4 gamma_0 about 1.4), and
+# at full width these ~70 runs alone would take ~11 sessions of 2 workers. `report.py` shows that the
+# width moves the reference's metrics by how much against the seed spread (results/width.md).
+HALF_WIDTH = 0.5e-3  # [m]
+
+
 # name, tier, base spec changes, --vary arguments[, base spec]. The base is examples/paper-reference.json
 # (or --base) unless a fifth entry names another. Tier 1 and 2 are the paper's runs; tier 3 the
 # sensitivities the paper leaves open (rolling resistance) and the suspects for the 4 gamma_0 height.
 SWEEPS = [
     ("reference", 1, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
+    ("reference-half-width", 2, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("friction-1.5x", 2, {"contact.friction": 0.6}, [("contact.surface_energy", gammas(GAMMAS))]),
     ("restitution-1.5x", 2, {"contact.restitution": 0.6}, [("contact.surface_energy", gammas(GAMMAS))]),
     # k_N x 4 of the paper's stiffness rule (0.05 N/m up to gamma_0, 0.2 N/m at 4 gamma_0).
@@ -70,7 +79,8 @@ SWEEPS = [
     # The bulk packing the paper compares with Yang (2000): a settled bed ~1 mm deep, read in its middle half.
     ("bulk-packing", 2, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")], DEEP_BED),
     # Rolling resistance, unknown in the paper (docs/model.md 14.1): the viscous law over 4C's range of
-    # eta_R (2e-4 to 6e-4 s) and the spring law over mu_R 0.05-0.2, on gamma_0 and 4 gamma_0, for every surface.
+    # eta_R (2e-4 to 6e-4 s) and the spring law over mu_R 0.05-0.2, on gamma_0 and 4 gamma_0, for every
+    # surface; at half width, against `reference-half-width`.
     ("rolling-viscous", 3, {"contact.rolling.law": "viscous"},
      [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
     ("rolling-spring", 3, {"contact.rolling.law": "spring"},
@@ -98,8 +108,12 @@ BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES}
 # Sweeps that are reported but never submitted: runs kept from before a base change.
 ARCHIVED = {"reference-21000"}
 
-RUN_FIRST = ["reference", "sleep-on", "reservoir-depth", "settle-speed-4g0", "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion",
-             "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0"]
+# The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
+AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {"rolling-viscous", "rolling-spring"}
+
+RUN_FIRST = ["reference", "sleep-on", "reservoir-depth", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
+             "blade-no-adhesion", "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0",
+             "settle-speed-4g0"]
 
 
 def flatten(j, prefix, out):
@@ -224,14 +238,17 @@ def collect(server, stop):
 def sweep_base(entry, base_file=REFERENCE, deep_bed=DEEP_BED):
     """The spec a sweep varies: its base file (the reference, or the deep bed for bulk-packing) with
     BASE_CHANGES (for the reference only: a --base of one's own, e.g. the tests' tiny spec, is taken
-    as it is), then the sweep's changes, named meier2019-NAME."""
+    as it is), then the sweep's changes, at HALF_WIDTH for the sweeps AT_HALF_WIDTH, named meier2019-NAME."""
     name, tier, changes, vary, *base_path = entry
     packing = base_path == [DEEP_BED]
     base = json.load(open(deep_bed if packing else base_path[0] if base_path else base_file))
     base["name"] = f"meier2019-{name}"
     base.pop("description", None)
     own_base = packing or os.path.abspath(base_file) != os.path.abspath(REFERENCE)
-    for path, value in (changes if own_base else {**BASE_CHANGES, **changes}).items():
+    changes = changes if own_base else {**BASE_CHANGES, **changes}
+    if name in AT_HALF_WIDTH and not own_base:
+        changes = {**changes, "bed.width": HALF_WIDTH, "powder.particles": changes["powder.particles"] // 2}
+    for path, value in changes.items():
         set_path(base, path, value)
     return base
 
@@ -395,7 +412,7 @@ def main():
             n = 1
             for _, values in vary:
                 n *= len(values.split(","))
-            print(f"tier {tier}  {name:22s} {done.get('meier2019-' + name, 0):3d} of {n:3d} runs done  changes {changes}  "
+            print(f"tier {tier}  {name:22s} {done.get('meier2019-' + name, 0):3d} of {n:3d} runs done  {'half width  ' if name in AT_HALF_WIDTH else ''}changes {changes}  "
                   f"vary {[f for f, _ in vary]}")
         print(time_left(sweeps, os.path.join(a.build, "runner", "recoat"), a.base, a.deep_bed))
         return
