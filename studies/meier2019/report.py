@@ -9,7 +9,9 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
   results/statements.md    every number the paper states in its section 3, the paper's value, ours
                            (mean +- seed std where there are seeds) and a verdict;
   results/sensitivity.md   the tier-3 runs (rolling resistance, the 4 gamma_0 suspects) against the
-                           reference at their gamma;
+                           reference at their gamma and width;
+  results/width.md         the reference at half width against the paper's width (Tier 2 and the
+                           rolling sweeps run at half width, study.py);
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
                            gamma / gamma_0, one line per variation, error bars over seeds; and
                            bulk-packing.png, the settled packing against the paper's two values.
@@ -29,7 +31,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from study import DEEP_BED, GAMMA0, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from study import DEEP_BED, GAMMA0, HALF_WIDTH, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
 FIELDS = ["kind", "contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
@@ -133,8 +135,16 @@ def check(s, ok):
     return "-" if not s.n else ("holds" if ok(s.mean) else "does not hold")
 
 
+def reference_for(run):
+    """The reference sweep a run is compared with: the one at its bed width (study.py: Tier 2 and the
+    rolling sweeps run at half width, against `reference-half-width`)."""
+    half = abs(get(run["spec"], "bed.width", 1e-3) - HALF_WIDTH) < 1e-12
+    return "reference-half-width" if half else "reference"
+
+
 def statements(runs):
-    ref = lambda g: pick(runs, "reference", g)  # noqa: E731
+    ref = lambda g: pick(runs, "reference", g)  # noqa: E731  (Tier 1: the paper's width)
+    base = lambda g: pick(runs, "reference-half-width", g)  # noqa: E731  (what a Tier 2 variation changes)
     rows = []
 
     def add(text, paper, s, verdict, fmt="{:.3f}"):
@@ -178,7 +188,7 @@ def statements(runs):
     s = stat(t1, "empty")
     add("t0 = d_max,0: no continuous layer (empty-bin fraction, all gamma)", "> 0", s, check(s, lambda x: x > 0))
     for g in (0, 4):
-        a, b = stat(ref(g), "phi"), stat(t4(g), "phi")
+        a, b = stat(base(g), "phi"), stat(t4(g), "phi")
         spread = max(2 * (a.sd if a.sd == a.sd else 0.0), 0.02)
         rows.append((f"t0 = 3 d_max,0 close to 4 d_max,0: <Phi_t>, {'gamma 0' if g == 0 else '4 gamma_0'}", "close",
                      f"{a.text()} vs {b.text()}", "-" if not (a.n and b.n) else
@@ -186,7 +196,7 @@ def statements(runs):
     fast = lambda g: pick(runs, "blade-speed-10x", g, contact__friction=0.4)  # noqa: E731
     s = stat(fast(0), "t_over_t0")
     add("10 V0, gamma 0: t / t0", "below 0.5", s, check(s, lambda x: x < 0.5))
-    gaps = [(g, stat(ref(g), "t_over_t0"), stat(fast(g), "t_over_t0")) for g in (0, 0.25, 1, 4)]
+    gaps = [(g, stat(base(g), "t_over_t0"), stat(fast(g), "t_over_t0")) for g in (0, 0.25, 1, 4)]
     have = [(g, a.mean - b.mean) for g, a, b in gaps if a.n and b.n]
     rows.append(("t(V0) - t(10 V0) shrinks as gamma grows", "shrinks", ", ".join(f"{g:g}: {d:+.3f}" for g, d in have) or "not run yet",
                  "-" if len(have) < 4 else ("holds" if all(x[1] > y[1] for x, y in zip(have, have[1:])) else "does not hold")))
@@ -196,12 +206,12 @@ def statements(runs):
                  "-" if len(have) < 4 else ("holds" if all(x[1] > y[1] for x, y in zip(have, have[1:])) else "does not hold")))
     for key, label, paper, want in (("t_over_t0", "t / t0", "slightly up", +1), ("z_std", "std z_int", "slightly down", -1),
                                     ("phi_std", "std Phi_t", "noticeably down", -1), ("phi", "<Phi_t>", "about unchanged", 0)):
-        a, b = stat(ref(4), key), stat(pick(runs, "blade-no-adhesion", 4), key)
+        a, b = stat(base(4), key), stat(pick(runs, "blade-no-adhesion", 4), key)
         ok = "-" if not (a.n and b.n) else (
             ("holds" if abs(b.mean - a.mean) <= max(2 * (a.sd if a.sd == a.sd else 0.0), 0.1 * abs(a.mean)) else "does not hold")
             if want == 0 else ("holds" if (b.mean - a.mean) * want > 0 else "does not hold"))
         rows.append((f"gamma_B = 0 at 4 gamma_0: {label}", paper, f"{a.text()} -> {b.text()}", ok))
-    a0, b4 = stat(ref(0), "phi"), stat(pick(runs, "blade-no-adhesion", 4), "phi")
+    a0, b4 = stat(base(0), "phi"), stat(pick(runs, "blade-no-adhesion", 4), "phi")
     rows.append(("gamma_B = 0 at 4 gamma_0: the gamma 0 level of <Phi_t> not reached", "not reached",
                  f"{b4.text()} vs {a0.text()}", "-" if not (a0.n and b4.n) else ("holds" if b4.mean < a0.mean else "does not hold")))
     sub = lambda g, gw, mw: pick(runs, f"substrate-{'0' if g == 0 else ('4g0' if g == 4 else ('g0' if g == 1 else '0.25g0'))}",  # noqa: E731
@@ -233,7 +243,7 @@ def statements(runs):
     for sweep, label in (("friction-1.5x", "mu x 1.5"), ("restitution-1.5x", "c_COR x 1.5"), ("stiffness-4x", "k_N x 4")):
         diffs = []
         for g in (0, 0.25, 1):
-            a, b = stat(ref(g), "phi"), stat(pick(runs, sweep, g), "phi")
+            a, b = stat(base(g), "phi"), stat(pick(runs, sweep, g), "phi")
             if a.n and b.n:
                 diffs.append((g, b.mean - a.mean, 2 * a.sd if a.sd == a.sd else float("nan")))
         rows.append((f"{label}: <Phi_t> change small, within the seed spread (gamma < 4 gamma_0)", "within spread",
@@ -243,8 +253,8 @@ def statements(runs):
 
 
 def sensitivity(runs):
-    """Tier 3 (rolling resistance, the 4 gamma_0 suspects): each run against the reference at its gamma,
-    as (text, ours, reference mean +- seed std, shift in reference seed std) per metric."""
+    """Tier 3 (rolling resistance, the 4 gamma_0 suspects): each run against the reference at its gamma
+    and width, as (text, ours, reference mean +- seed std, shift in reference seed std) per metric."""
     rows = []
     for sweep, tier, changes, vary, *_ in SWEEPS:
         if tier != 3:
@@ -253,7 +263,7 @@ def sensitivity(runs):
             varied = ", ".join(f"{f} = {get(r['spec'], f)}" for f, _ in vary if f != "contact.surface_energy")
             cells = []
             for key, fmt in (("phi", "{:.3f}"), ("t_over_t0", "{:.3f}"), ("z_std", "{:.3f}"), ("phi_std", "{:.4f}")):
-                ref = stat(pick(runs, "reference", r["gamma"]), key)
+                ref = stat(pick(runs, reference_for(r), r["gamma"]), key)
                 shift = (r[key] - ref.mean) / ref.sd if ref.n > 1 and ref.sd > 0 else float("nan")
                 cells.append(fmt.format(r[key]) + (f" ({shift:+.1f} sd)" if shift == shift else ""))
             rows.append((sweep, f"{r['gamma']:g}", varied, *cells))
@@ -392,6 +402,26 @@ def along_x(runs, outdir, plt):
     return [path] if drawn else []
 
 
+def width_check(runs):
+    """Does half the width move the reference? Per gamma and metric: both widths' mean +- seed std,
+    the difference and its size in units of the seed std of both widths pooled."""
+    out = ["| gamma / gamma_0 | quantity | 5 x 1 mm (42,000 particles) | 5 x 0.5 mm (21,000) | half - full | / pooled seed std |",
+           "|---|---|---|---|---|---|"]
+    have = False
+    for g in (0, 0.25, 1, 4):
+        for key, label, fmt in (("phi", "<Phi_t>", "{:.3f}"), ("phi_std", "std Phi_t", "{:.4f}"),
+                                ("t_over_t0", "t / t0", "{:.3f}"), ("z_std", "std z_int / d_max,0", "{:.3f}")):
+            a, b = stat(pick(runs, "reference", g), key), stat(pick(runs, "reference-half-width", g), key)
+            if not b.n:
+                continue
+            have = True
+            pooled = math.sqrt((a.sd ** 2 + b.sd ** 2) / 2) if a.n > 1 and b.n > 1 else float("nan")
+            d = b.mean - a.mean
+            out.append(f"| {g:g} | {label} | {a.text(fmt)} | {b.text(fmt)} | {('+' if d >= 0 else '') + fmt.format(d)} | "
+                       + (f"{d / pooled:+.1f}" if pooled == pooled and pooled > 0 else "-") + " |")
+    return "\n".join(out) + "\n" if have else ""
+
+
 def figures(runs, outdir):
     import matplotlib
     matplotlib.use("Agg")
@@ -399,13 +429,13 @@ def figures(runs, outdir):
     os.makedirs(outdir, exist_ok=True)
     xs = [0, 0.25, 1, 4]
     quantities = [("phi", "<Phi_t>"), ("phi_std", "std Phi_t"), ("z", "<z_int> / d_max,0"), ("z_std", "std z_int / d_max,0")]
-    ref = ("reference", "reference", {})
+    ref = ("reference-half-width", "reference (half width)", {})  # the Tier 2 figures are at half width
     groups = {
-        "reference": [ref],
+        "reference": [("reference", "reference", {})],
         "material": [ref, ("friction-1.5x", "mu x 1.5", {}), ("restitution-1.5x", "c_COR x 1.5", {}),
                      ("stiffness-4x", "k_N x 4", {}), ("stiffness-4x-4g0", "k_N x 4", {})],
         "layer-thickness": [("layer-thickness", f"t0 = {k} d_max,0", {"bed__nominal_thickness": k * D_MAX0}) for k in (1, 2)]
-        + [ref, ("layer-thickness-4dmax", "t0 = 4 d_max,0 (56,000 particles)", {})],
+        + [ref, ("layer-thickness-4dmax", "t0 = 4 d_max,0 (28,000 particles)", {})],
         "blade-speed": [ref, ("blade-speed-10x", "10 V0", {"contact__friction": 0.4}), ("blade-speed-10x", "10 V0, 2 mu", {"contact__friction": 0.8})],
         "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {})],
     }
@@ -538,7 +568,7 @@ def main():
         for text, paper, ours, verdict in rows:
             f.write(f"| {text} | {paper} | {ours} | {verdict} |\n")
     with open(os.path.join(a.results, "sensitivity.md"), "w") as f:
-        f.write("Each run against the reference sweep at its gamma (shift in units of the reference's seed std).\n\n"
+        f.write("Each run against the reference sweep at its gamma and bed width (shift in units of that reference's seed std).\n\n"
                 "| sweep | gamma / gamma_0 | varied | <Phi_t> | t / t0 | std z_int / d_max,0 | std Phi_t |\n"
                 "|---|---|---|---|---|---|---|\n")
         for row in sensitivity(runs):
@@ -546,6 +576,11 @@ def main():
     readme = os.path.join(HERE, "README.md") if a.readme == "auto" else a.readme
     if readme and os.path.exists(readme):
         embed(readme, "statements", open(os.path.join(a.results, "statements.md")).read())
+    width = width_check(runs)
+    if width:
+        open(os.path.join(a.results, "width.md"), "w").write(width)
+        if readme and os.path.exists(readme):
+            embed(readme, "width", width)
     text, pairs = sleep_pairs(runs, foreground(a.results))
     if pairs:
         open(os.path.join(a.results, "sleep.md"), "w").write(text)
