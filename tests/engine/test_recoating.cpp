@@ -105,7 +105,7 @@ TEST(Recoating, HeadroomAboveTheBladeGrowsWithItsSpeed) {
 }
 
 TEST(Recoating, LostPowderIsReportedWithTheFaceItLeftThrough) {
-  RecoatingSpec s = small_bed();  // 1,300 particles: from 2 lost on
+  RecoatingSpec s = small_bed();  // 1,300 particles: 0.1 % is 2 lost, but it takes 3
   const process::Layout l = process::Layout::of(s, 1e-12);
   auto at = [](double x, double z) {
     RemovedParticle r;
@@ -120,7 +120,10 @@ TEST(Recoating, LostPowderIsReportedWithTheFaceItLeftThrough) {
   EXPECT_NE(w.find("2 through its top"), std::string::npos) << w;
   EXPECT_NE(w.find("1 through its floor, 1 through its left end, 0 elsewhere"), std::string::npos) << w;
   EXPECT_NE(w.find("raise blade.height"), std::string::npos) << w;
-  const std::string floor_only = process::lost_warning(s, l, {at(0.2e-3, l.z_min - 1e-6), at(0.3e-3, l.z_min - 1e-6)});
+  EXPECT_EQ(process::lost_warning(s, l, {at(0.2e-3, l.z_min - 1e-6), at(0.3e-3, l.z_min - 1e-6)}), "");  // two: still the squeeze
+  const std::string floor_only =
+      process::lost_warning(s, l, {at(0.2e-3, l.z_min - 1e-6), at(0.3e-3, l.z_min - 1e-6), at(0.4e-3, l.z_min - 1e-6)});
+  EXPECT_EQ(floor_only.rfind("lost: 3 particles (", 0), 0u) << floor_only;
   EXPECT_NE(floor_only.find("0 through its top"), std::string::npos) << floor_only;
   EXPECT_EQ(floor_only.find("blade.height"), std::string::npos) << floor_only;
 }

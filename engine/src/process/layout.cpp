@@ -99,7 +99,10 @@ Domain reservoir_domain(const RecoatingSpec& s, const Layout& l) {
 }
 
 std::string lost_warning(const RecoatingSpec& s, const Layout& l, const std::vector<RemovedParticle>& lost) {
-  if (lost.empty() || static_cast<double>(lost.size()) < 1e-3 * static_cast<double>(s.particles)) return "";
+  // One or two particles thrown over the reservoir wall by the blade's trailing edge are the known
+  // squeeze (ARCHITECTURE.md, "Where losses come from"); in a toy scene they alone are 0.1 %.
+  constexpr std::size_t kFewestWorthAWarning = 3;
+  if (lost.size() < kFewestWorthAWarning || static_cast<double>(lost.size()) < 1e-3 * static_cast<double>(s.particles)) return "";
   std::size_t top = 0, floor = 0, left = 0;
   for (const auto& r : lost) {
     if (r.position.z() >= l.z_max) ++top;
