@@ -217,7 +217,7 @@ def collect(server, stop):
         token = ""
         while True:
             try:
-                page = server.get(f"/v1/jobs?state=succeeded&limit=200" + (f"&page_token={token}" if token else ""))
+                page = server.get("/v1/jobs?state=succeeded&limit=200" + (f"&page_token={token}" if token else ""))
             except Exception as e:  # a busy or restarting server: the next pass lists again
                 print(f"study: could not list the succeeded jobs yet: {e}", flush=True)
                 break
