@@ -14,7 +14,8 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
                            rolling sweeps run at half width, study.py);
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
                            gamma / gamma_0, one line per variation, error bars over seeds; and
-                           bulk-packing.png, the settled packing against the paper's two values.
+                           bulk-packing.png, the settled packing against the paper's two values;
+                           alternative-metrics.png, the paper's figure of that name (t0 = 4 d_max,0).
 A run belongs to the sweep its spec is named after (study.py names each sweep's base spec
 meier2019-SWEEP). Verdicts: an "about X" statement holds where the paper's X lies within ours
 +- max(2 seed std, 10 % of X); an inequality or a trend is checked as stated.
@@ -422,6 +423,54 @@ def width_check(runs):
     return "\n".join(out) + "\n" if have else ""
 
 
+def alternative_metrics(runs, outdir, plt):
+    """The paper's "alternative metrics" figure: (a) at t0 = 4 d_max,0 the mean packing by other
+    volumes (Phi_t, Phi_t0, the sub-layers [0, d], [d, 2d], [2d, 3d] with d = d_max,0) and the
+    packing after settling (the scene's reservoir; the deep bed), against gamma; (b) <z_int> for
+    each nominal thickness. Paper's stated values as stars."""
+    xs = [0, 0.25, 1, 4]
+    t4 = lambda g: pick(runs, "layer-thickness-4dmax", g)  # noqa: E731
+    series_a = [("<Phi_t>", lambda g: stat(t4(g), "phi")), ("<Phi_t0>", lambda g: stat(t4(g), "phi_t0"))]
+    series_a += [(f"sub-layer {span}", (lambda i: lambda g: stat(t4(g), "sublayers", i))(i))
+                 for i, span in enumerate(("[0, d]", "[d, 2d]", "[2d, 3d]"))]
+    series_a += [("reservoir after settling (t0 = 4 d_max,0 run)", lambda g: stat(t4(g), "reservoir")),
+                 ("deep bed, middle half (bulk-packing)", lambda g: stat(pick(runs, "bulk-packing", g), "bulk"))]
+    series_b = [(f"t0 = {k} d_max,0", (lambda k: lambda g: stat(
+        [r for r in runs if r["sweep"] == "layer-thickness" and abs(r["t0"] - k * D_MAX0) < 1e-12 and abs(r["gamma"] - g) < 1e-9], "z"))(k))
+        for k in (1, 2)]
+    series_b += [("t0 = 3 d_max,0 (reference, half width)", lambda g: stat(pick(runs, "reference-half-width", g), "z")),
+                 ("t0 = 4 d_max,0", lambda g: stat(t4(g), "z"))]
+    if not any(f(g).n for _, f in series_a[:5] + series_b for g in xs):
+        return []
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    for ax, series in zip(axes, (series_a, series_b)):
+        for label, f in series:
+            pts = [(i, f(g)) for i, g in enumerate(xs)]
+            pts = [(i, st) for i, st in pts if st.n]
+            if pts:
+                ax.errorbar([i for i, _ in pts], [st.mean for _, st in pts], yerr=[st.sd if st.sd == st.sd else 0.0 for _, st in pts],
+                            marker="o", capsize=3, label=label)
+        ax.set_xticks(range(len(xs)))
+        ax.set_xticklabels(["0", "0.25", "1", "4"])
+        ax.set_xlabel("gamma / gamma_0")
+        ax.grid(alpha=0.3)
+    # gamma 0: sub-layers ~0.56, 0.62, 0.62 and <Phi_t> ~0.58; settling 0.62 and 0.54; 4 gamma_0: <z_int> ~3.1 d_max,0.
+    axes[0].plot([0, 0, 0, 3], [0.56, 0.62, 0.58, 0.54], "k*", markersize=10, fillstyle="none", label="paper (about)")
+    axes[1].plot([3], [3.1], "k*", markersize=10, fillstyle="none", label="paper (about)")
+    axes[0].set_ylabel("mean packing fraction")
+    axes[0].set_title("(a) t0 = 4 d_max,0: packing by volume", fontsize=9)
+    axes[1].set_ylabel("<z_int> / d_max,0")
+    axes[1].set_title("(b) mean surface height per nominal thickness", fontsize=9)
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.suptitle("Alternative metrics (the paper's figure at t0 = 4 d_max,0; half width; error bars: seed std)", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(outdir, "alternative-metrics.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
 def figures(runs, outdir):
     import matplotlib
     matplotlib.use("Agg")
@@ -500,6 +549,7 @@ def figures(runs, outdir):
     # The powder left along the bed (x), per run group: is the layer uniform from the blade's start to
     # the bed's end, or does it thin where the reservoir runs dry? (reference against reservoir-depth)
     made += along_x(runs, outdir, plt)
+    made += alternative_metrics(runs, outdir, plt)
     # The bulk packing of a deep settled bed (and the paper scene's reservoir) against the paper's two values.
     bulk = [(i, stat(pick(runs, "bulk-packing", x), "bulk")) for i, x in enumerate(xs)]
     reservoir = [(i, stat(pick(runs, "reference", x), "reservoir")) for i, x in enumerate(xs)]
