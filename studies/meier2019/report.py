@@ -172,10 +172,12 @@ def statements(runs):
         s = stat(pick(runs, "bulk-packing", g), "bulk")
         add(f"bulk packing after settling (deep bed, middle half), {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s,
             about(s, paper))
-    for g, paper in ((0, 0.61), (4, 0.46)):
-        s = stat(ref(g), "sublayers", 1)
-        add(f"densest sub-layer [d, 2d], {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
     t4 = lambda g: pick(runs, "layer-thickness-4dmax", g)  # noqa: E731
+    # The paper's densest sub-layer is read in its t0 = 4 d_max,0 figure ("alternative metrics"):
+    # at t0 = 3 d_max,0 the 4 gamma_0 layer is ~1.9 d_max,0 thick on average, so [d, 2d] holds its surface.
+    for g, paper in ((0, 0.61), (4, 0.46)):
+        s = stat(t4(g), "sublayers", 1)
+        add(f"t0 = 4 d_max,0: densest sub-layer [d, 2d], {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
     for i, paper in enumerate((0.56, 0.62, 0.62)):
         s = stat(t4(0), "sublayers", i)
         add(f"t0 = 4 d_max,0, gamma 0: sub-layer {i + 1} (from the bottom)", f"~{paper:.2f}", s, about(s, paper))
