@@ -176,6 +176,7 @@ void Simulation::Impl::rebuild() {
 
 void Simulation::Impl::evaluate_forces() {
   tally = reference ? reference->compute(p, walls, dt) : field.compute(p, pairs, wall_lists, walls, dt);
+  if (tally.max_rel_overlap > peak_overlap) note_overlap_peak();
   peak_overlap = std::max(peak_overlap, tally.max_rel_overlap);
   if (tally.max_rel_overlap > opt.max_relative_overlap) {
     Diagnosis d;
@@ -186,6 +187,24 @@ void Simulation::Impl::evaluate_forces() {
                 fmt(opt.max_relative_overlap) + (tally.worst_is_wall ? " (particle-wall)" : " (particle-particle)");
     fail(std::move(d));
   }
+}
+
+// Rare after the first steps (the peak only grows), so the wall is found here, not in the kernels.
+void Simulation::Impl::note_overlap_peak() {
+  OverlapPeak& pk = overlap_peak;
+  const Index i = tally.worst_i;
+  pk.relative = tally.max_rel_overlap, pk.time = time, pk.step = steps;
+  pk.particle_id = p.id[i];
+  pk.partner_id = tally.worst_is_wall ? -1 : static_cast<std::int64_t>(p.id[tally.worst_j]);
+  pk.wall = -1;
+  if (tally.worst_is_wall) {
+    double deepest = 0.0;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const double g = detail::closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i];
+      if (g < deepest) deepest = g, pk.wall = static_cast<std::int32_t>(w);
+    }
+  }
+  for (int k = 0; k < 3; ++k) pk.position[k] = p.x[i][k];
 }
 
 double Simulation::Impl::driven_power() const {
@@ -508,6 +527,7 @@ std::uint64_t Simulation::steps_done() const { return impl_->steps; }
 std::size_t Simulation::particle_count() const { return impl_->p.size(); }
 int Simulation::threads() const { return impl_->threads; }
 Diagnostics Simulation::diagnostics() const { return impl_->diagnostics_now(); }
+OverlapPeak Simulation::overlap_peak() const { return impl_->overlap_peak; }
 PhaseTimes Simulation::phase_times() const { return impl_->phase; }
 const std::vector<Diagnostics>& Simulation::diagnostics_log() const { return impl_->log; }
 const std::vector<RemovedParticle>& Simulation::removed() const { return impl_->removed; }

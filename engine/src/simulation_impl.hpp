@@ -39,6 +39,7 @@ struct Simulation::Impl {
   std::vector<Diagnostics> log;
   detail::ForceTally tally;
   double peak_overlap = 0.0;
+  OverlapPeak overlap_peak;  // where peak_overlap was reached
 
   // Energy bookkeeping for the dissipated-work balance and the kinetic-energy guard.
   double energy0 = 0.0, wall_work = 0.0, wall_power = 0.0;
@@ -58,6 +59,7 @@ struct Simulation::Impl {
   void rebuild();
   void note_leaving();
   void evaluate_forces();
+  void note_overlap_peak();
   void advance();
   // The closing half kick of a step is deferred into the next step's opening kick unless a
   // check needs whole-step velocities; kick_pending says it is owed. Outside run() it never is.

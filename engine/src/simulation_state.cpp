@@ -67,7 +67,7 @@ std::string Simulation::save_state() const {
   w.put<std::uint64_t>(s.leaving.size());
   for (const auto& [i, r] : s.leaving) w.put(i), w.put(r);
   w.put<std::uint64_t>(s.outside_seen), w.put(s.leaving_since);
-  w.put(s.log), w.put(s.tally), w.put(s.peak_overlap);
+  w.put(s.log), w.put(s.tally), w.put(s.peak_overlap), w.put(s.overlap_peak);
   w.put(s.energy0), w.put(s.wall_work), w.put(s.wall_power), w.put(s.budget0), w.put(s.removed_energy);
   w.put(s.fixed_particles), w.put<std::uint64_t>(s.asleep_count), w.put<std::uint64_t>(s.asleep_at_prepare);
   w.put(s.phase);
@@ -155,7 +155,9 @@ void Simulation::restore_state(std::string_view bytes) {
   std::vector<Diagnostics> log;
   detail::ForceTally tally;
   double peak_overlap, energy0, wall_work, wall_power, budget0, removed_energy;
-  r.get(log), r.get(tally), r.get(peak_overlap);
+  OverlapPeak overlap_peak;
+  r.get(log), r.get(tally), r.get(peak_overlap), r.get(overlap_peak);
+  if (overlap_peak.wall < -1 || overlap_peak.wall >= static_cast<std::int64_t>(walls.size())) StateReader::fail("overlap peak");
   r.get(energy0), r.get(wall_work), r.get(wall_power), r.get(budget0), r.get(removed_energy);
   std::vector<detail::Index> fixed_particles;
   r.get(fixed_particles), r.get(asleep_count), r.get(asleep_at_prepare);
@@ -187,7 +189,7 @@ void Simulation::restore_state(std::string_view bytes) {
   s.removed = std::move(removed);
   s.leaving = std::move(leaving);
   s.outside_seen = outside_seen, s.leaving_since = leaving_since;
-  s.log = std::move(log), s.tally = tally, s.peak_overlap = peak_overlap;
+  s.log = std::move(log), s.tally = tally, s.peak_overlap = peak_overlap, s.overlap_peak = overlap_peak;
   s.energy0 = energy0, s.wall_work = wall_work, s.wall_power = wall_power, s.budget0 = budget0;
   s.removed_energy = removed_energy;
   s.fixed_particles = std::move(fixed_particles);

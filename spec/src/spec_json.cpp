@@ -485,6 +485,16 @@ nlohmann::json metrics_json(const RecoatingResult& r, const RunInfo& run) {
                       {"checks", t.phases.checks},
                       {"neighbor_rebuilds", t.neighbor_rebuilds}});
   j["run"]["stages"] = stages;
+  // Where the process stages' largest overlap was: a squeeze under the blade reads differently from two particles.
+  const ProcessOverlapPeak& pk = r.process_overlap_peak;
+  json peak = {{"relative", pk.relative},
+               {"stage", pk.stage},
+               {"time", pk.time},
+               {"particle_id", pk.particle_id},
+               {"position", {pk.position.x(), pk.position.y(), pk.position.z()}}};
+  if (pk.partner_id >= 0) peak["partner_id"] = pk.partner_id;
+  else peak["wall"] = pk.wall;
+  j["run"]["process_overlap_peak"] = peak;
   if (r.resumed_at_step > 0) {  // only then: a run from the start has the document it always had
     j["run"]["resumed_at_step"] = r.resumed_at_step;
     j["run"]["wall_time_before_resume"] = r.wall_time_before_resume;

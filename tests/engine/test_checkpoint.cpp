@@ -63,6 +63,12 @@ void expect_same_run(const Simulation& a, const Simulation& b) {
   EXPECT_EQ(da.asleep, db.asleep);
   EXPECT_EQ(a.removed().size(), b.removed().size());
   EXPECT_EQ(a.diagnostics_log().size(), b.diagnostics_log().size());
+  const OverlapPeak pa = a.overlap_peak(), pb = b.overlap_peak();
+  EXPECT_EQ(pa.relative, pb.relative);
+  EXPECT_EQ(pa.step, pb.step);
+  EXPECT_EQ(pa.particle_id, pb.particle_id);
+  EXPECT_EQ(pa.partner_id, pb.partner_id);
+  EXPECT_EQ(pa.wall, pb.wall);
   for (std::size_t w = 0; w < a.wall_count(); ++w) {
     EXPECT_EQ(std::get<Box>(a.wall(1).shape).lo, std::get<Box>(b.wall(1).shape).lo);
     EXPECT_EQ(a.wall_force(w), b.wall_force(w));

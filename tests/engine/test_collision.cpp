@@ -101,6 +101,47 @@ TEST(Collision, WallWithAndWithoutCutoff) {
   EXPECT_NEAR(on.restitution, analytic_cutoff(0.4).restitution, 0.005 * 0.472);
 }
 
+// The deepest overlap of a damped oscillator, delta_max = v0/w_d exp(-zeta w0 t*) sin(w_d t*) at
+// tan(w_d t*) = w_d / (zeta w0), and where the run records it: which contact, when, the centre.
+TEST(Collision, OverlapPeakIsTheDeepestPointOfTheContactAndNamesIt) {
+  const double r = 17e-6, v0 = 0.01, gap = 0.1e-6, k = 0.05, e = 0.4;
+  const double l = std::log(e), z = std::abs(l) / std::sqrt(l * l + M_PI * M_PI);
+  for (bool with_wall : {true, false}) {
+    SCOPED_TRACE(with_wall ? "sphere on a plane" : "two spheres");
+    const double m_eff = with_wall ? mass_of(r) : mass_of(r) / 2, w0 = std::sqrt(k / m_eff);
+    const double wd = w0 * std::sqrt(1 - z * z), t_star = std::atan(wd / (z * w0)) / wd;
+    const double delta_max = v0 / wd * std::exp(-z * w0 * t_star) * std::sin(wd * t_star);
+    Scene s = empty_scene();
+    s.interactions = {normal_only(k, e, false)};
+    if (with_wall) {
+      s.walls.push_back(floor_plane(0.0));
+      s.particles = {sphere(7, Vec3(0, 0, r + gap), r, Vec3(0, 0, -v0))};
+    } else {
+      s.particles = {sphere(7, Vec3(-r - gap / 2, 0, 0), r, Vec3(v0 / 2, 0, 0)),
+                     sphere(9, Vec3(r + gap / 2, 0, 0), r, Vec3(-v0 / 2, 0, 0))};
+    }
+    SimulationOptions o;
+    o.time_step = 0.2 * std::sqrt(mass_of(r) / k) / 50;
+    Simulation sim(s, o);
+    sim.run(static_cast<std::uint64_t>(3 * M_PI / wd / o.time_step));
+    const OverlapPeak pk = sim.overlap_peak();
+    EXPECT_NEAR(pk.relative, delta_max / r, 0.01 * delta_max / r);
+    EXPECT_DOUBLE_EQ(pk.relative, sim.diagnostics().peak_relative_overlap);
+    EXPECT_NEAR(pk.time, gap / v0 + t_star, 0.02 * t_star);
+    if (with_wall) {
+      EXPECT_EQ(pk.particle_id, 7u);
+      EXPECT_EQ(pk.partner_id, -1);
+      ASSERT_EQ(pk.wall, 0);
+      EXPECT_EQ(sim.wall(0).name, "substrate");
+      EXPECT_NEAR(pk.position[2], r - delta_max, 0.01 * delta_max);
+    } else {
+      EXPECT_EQ(pk.wall, -1);
+      EXPECT_EQ(pk.particle_id + static_cast<std::uint64_t>(pk.partner_id), 16u);  // the pair 7, 9
+      EXPECT_NEAR(std::abs(pk.position[0]), r - delta_max / 2, 0.01 * delta_max);
+    }
+  }
+}
+
 TEST(Collision, RestitutionErrorIsFirstOrderInTimeStep) {
   // Dampers see half-step velocities (docs/model.md Q11): the error must shrink about linearly.
   auto error_at = [](double fraction) {

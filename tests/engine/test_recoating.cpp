@@ -68,8 +68,25 @@ TEST(Recoating, SmallBedGivesPlausibleLayerAndLosesNothing) {
   EXPECT_TRUE(std::is_sorted(spread.begin(), spread.end()));
   EXPECT_GT(spread.back() - spread.front(), 0.3);  // the spread is most of the run's steps
 
+  // The process stages' deepest overlap is named: its stage, and a wall of the scene or a particle.
+  const ProcessOverlapPeak& pk = a.process_overlap_peak;
+  EXPECT_GT(pk.relative, 0.0);
+  EXPECT_LE(pk.relative, a.peak_overlap);
+  EXPECT_NE(std::find(finished.begin() + 1, finished.end(), pk.stage), finished.end()) << pk.stage;
+  EXPECT_GT(pk.time, 0.0);
+  EXPECT_LE(pk.time, a.simulated_time);
+  if (pk.partner_id < 0) {
+    EXPECT_TRUE(std::any_of(a.final_walls.begin(), a.final_walls.end(), [&](const Wall& w) { return w.name == pk.wall; }))
+        << pk.wall;
+  } else {
+    EXPECT_TRUE(pk.wall.empty());
+    EXPECT_LT(static_cast<std::size_t>(pk.partner_id), a.particles_total);
+  }
+
   // The same spec again gives identical metrics.
   const RecoatingResult b = run_recoating(spec);
+  EXPECT_EQ(b.process_overlap_peak.relative, pk.relative);
+  EXPECT_EQ(b.process_overlap_peak.stage, pk.stage);
   EXPECT_EQ(b.metrics.packing_fraction.value, m.packing_fraction.value);
   EXPECT_EQ(b.metrics.surface_profile.value, m.surface_profile.value);
   EXPECT_EQ(b.particles_overflow, a.particles_overflow);

@@ -30,6 +30,18 @@ struct Diagnostics {
   std::uint64_t neighbor_rebuilds = 0;
 };
 
+// Where and when the largest relative overlap of a run so far happened (Simulation::overlap_peak()):
+// a large peak reads differently as a squeeze against a driven wall than between two particles.
+struct OverlapPeak {
+  double relative = 0.0;           // as Diagnostics::peak_relative_overlap
+  double time = 0.0;               // [s]
+  std::uint64_t step = 0;
+  std::uint64_t particle_id = 0;
+  std::int64_t partner_id = -1;    // the other particle's id, or -1: a wall
+  std::int32_t wall = -1;          // the wall's index (Simulation::wall) when partner_id is -1
+  double position[3] = {0, 0, 0};  // [m] the particle's centre
+};
+
 // Wall-clock seconds spent in each part of the time step since construction: where the time
 // goes, for benchmarks (Simulation::phase_times()).
 struct PhaseTimes {

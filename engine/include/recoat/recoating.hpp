@@ -91,6 +91,17 @@ struct StageTiming {
   std::uint64_t neighbor_rebuilds = 0;  // pair and wall lists rebuilt in this stage
 };
 
+// Where the largest overlap of the process stages (after the first settle) was reached.
+struct ProcessOverlapPeak {
+  double relative = 0.0;         // delta / min(R_i, R_j)
+  std::string stage;             // dose, settle_dose, spread or settle_layer
+  double time = 0.0;             // [s] from the run's start
+  std::uint64_t particle_id = 0;
+  std::int64_t partner_id = -1;  // the other particle's id, or -1: the wall named in `wall`
+  std::string wall;              // e.g. "blade", "substrate"
+  Vec3 position = Vec3::Zero();  // [m] the particle's centre
+};
+
 struct RecoatingResult {
   LayerMetrics metrics;
   double reservoir_packing_fraction = 0.0;  // bulk, after the first settle
@@ -102,6 +113,7 @@ struct RecoatingResult {
   std::uint64_t steps = 0;
   double time_step = 0.0, simulated_time = 0.0;
   double peak_overlap = 0.0;  // largest relative overlap of the run
+  ProcessOverlapPeak process_overlap_peak;  // the largest after the first settle, and where
   int threads = 0;            // OpenMP threads used
   bool settled_bed_reused = false;  // the first settle came from the SettledBedStore
   // Continued from a checkpoint (CheckpointStore): its step (0: not resumed), and the wall-clock

@@ -88,6 +88,7 @@ class Simulation {
   int threads() const;  // OpenMP threads actually used
 
   Diagnostics diagnostics() const;  // computed on demand; advances no history
+  OverlapPeak overlap_peak() const;  // where peak_relative_overlap was reached
   PhaseTimes phase_times() const;
   // Diagnostics recorded every options().diagnostics_interval steps (and at step 0).
   const std::vector<Diagnostics>& diagnostics_log() const;

@@ -189,6 +189,27 @@ class RecoatingRun {
   // The engine's sources (engine/CMakeLists.txt): another build may take other steps.
   static constexpr const char* kEngineBuild = RECOAT_ENGINE_SOURCE_HASH;
 
+  // The process simulation's overlap peak, with its stage found from the stages' step counts (its
+  // steps count from the end of the first settle, steps_offset_ into the run).
+  ProcessOverlapPeak process_peak(const std::vector<StageTiming>& timings) const {
+    const OverlapPeak pk = process_->overlap_peak();
+    ProcessOverlapPeak out;
+    out.relative = pk.relative;
+    out.time = time_offset_ + pk.time;
+    out.particle_id = pk.particle_id;
+    out.partner_id = pk.partner_id;
+    if (pk.wall >= 0) out.wall = process_->wall(static_cast<std::size_t>(pk.wall)).name;
+    out.position = Vec3(pk.position[0], pk.position[1], pk.position[2]);
+    std::uint64_t end = steps_offset_;
+    for (const StageTiming& t : timings) {
+      if (t.stage == "settle") continue;  // the first settle: another simulation
+      end += t.steps;
+      out.stage = t.stage;
+      if (steps_offset_ + pk.step <= end) break;
+    }
+    return out;
+  }
+
   double wall_time_so_far() const {
     return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   }
@@ -327,6 +348,7 @@ class RecoatingRun {
     out_.threads = process_->threads();
     out_.steps = steps_offset_ + process_->steps_done();
     out_.peak_overlap = std::max(bed_peak_overlap_, process_->diagnostics().peak_relative_overlap);
+    out_.process_overlap_peak = process_peak(stages_.timings);
     out_.simulated_time = time_offset_ + process_->time();
     out_.final_particles = snap;
     out_.final_walls = walls_now();
