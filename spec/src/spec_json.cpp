@@ -396,6 +396,9 @@ RecoatingSpec parse_recoating_spec(const json& j) {
 
   Reader proc = root.object("process");
   s.dose = proc.number("dose", s.dose, 0, 0.1, false, false, "m (0: automatic)");
+  s.dose_layers = proc.number("dose_layers", s.dose_layers, 0, 20, true, false, "layer volumes");
+  if (s.dose > 0 && proc.present("dose_layers"))  // one of the two sets the dose, never both
+    errors.push_back({"process.dose_layers", json(s.dose_layers).dump(), "only with process.dose 0 (automatic)"});
   s.piston_speed = proc.number("piston_speed", s.piston_speed, 0, 10, true, false, "m/s");
   s.blade_travel_past_bed = proc.number("blade_travel_past_bed", s.blade_travel_past_bed, 0, 0.1, false, false, "m");
   s.settle_speed = proc.number("settle_speed", s.settle_speed, 0, 10, true, false, "m/s");

@@ -161,6 +161,22 @@ TEST(Recoating, TenTimesTheBladeSpeedKeepsThePowder) {
   for (const auto& w : r.warnings) EXPECT_NE(w.rfind("lost:", 0), 0u) << w;
 }
 
+// The automatic dose lifts the settled powder's top to the bed edges (z = 0) and then by
+// dose_layers layer volumes spread over the reservoir; a dose of its own is taken as it is.
+TEST(Recoating, TheAutomaticDoseIsDoseLayersLayerVolumes) {
+  RecoatingSpec s = small_bed();
+  const double top = -50e-6, layer = s.nominal_thickness * s.bed_length / s.reservoir_length;
+  EXPECT_DOUBLE_EQ(process::dose(s, top), 50e-6 + 1.5 * layer);
+  s.dose_layers = 3.0;
+  EXPECT_DOUBLE_EQ(process::dose(s, top), 50e-6 + 3.0 * layer);
+  s.dose = 1e-4;
+  EXPECT_DOUBLE_EQ(process::dose(s, top), 1e-4);
+  s.dose_layers = 0.0;
+  const auto errors = validate(s);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].field, "process.dose_layers");
+}
+
 TEST(Recoating, BadSpecNamesEachField) {
   RecoatingSpec s = small_bed();
   s.bed_length = -1;

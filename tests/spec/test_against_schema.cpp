@@ -29,7 +29,7 @@ using nlohmann::json;
 const std::set<std::string> kNotInTheFirstSettle = {
     "kind", "version", "name", "description",
     "bed.length", "bed.nominal_thickness", "bed.overflow_length",
-    "process.dose", "process.piston_speed", "process.blade_travel_past_bed",
+    "process.dose", "process.dose_layers", "process.piston_speed", "process.blade_travel_past_bed",
     "output.stage_snapshots", "output.snapshot_interval"};
 // ... and every field under these.
 const std::vector<std::string> kNotInTheFirstSettleUnder = {"blade.", "metrics."};
@@ -126,7 +126,7 @@ std::string fingerprint(const RecoatingSpec& s) {
   law(s.particle_substrate.value_or(s.particle_particle));
   law(s.particle_blade.value_or(s.particle_particle));
   for (double v : {s.bed_length, s.bed_width, s.nominal_thickness, s.blade_gap, s.reservoir_length, s.wall_thickness,
-                   s.blade_thickness, s.blade_height, s.overflow_length, s.dose, s.piston_speed, s.blade_speed,
+                   s.blade_thickness, s.blade_height, s.overflow_length, s.dose, s.dose_layers, s.piston_speed, s.blade_speed,
                    s.blade_travel_past_bed, s.settle_speed, s.max_settle_time, s.window_x0, s.window_x1,
                    s.metrics.ray_spacing, s.metrics.profile_cell, s.metrics.bin_size, s.metrics.sublayer_thickness,
                    s.metrics.empty_bin_threshold, s.snapshot_interval})

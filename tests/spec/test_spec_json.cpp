@@ -136,6 +136,22 @@ TEST(SpecJson, SyntaxErrorsGiveLineAndColumnNotTheLibrarysWords) {
 
 // What the custom schema requires is required by the parser too, not left to a later plan
 // (fuzz_spec found a custom spec without "duration" that parsed with duration 0).
+// Two fields that would each set the dose: one is refused, by name.
+TEST(SpecJson, ADoseAndDoseLayersTogetherAreRefused) {
+  const json base = json::parse(R"({"kind": "recoating", "process": {"dose_layers": 2.5}})");
+  EXPECT_EQ(parse_recoating_spec(base).dose_layers, 2.5);
+  json both = base;
+  both["process"]["dose"] = 2e-4;
+  try {
+    parse_recoating_spec(both);
+    FAIL() << "a spec with both was taken";
+  } catch (const InvalidScene& e) {
+    ASSERT_EQ(e.errors().size(), 1u);
+    EXPECT_EQ(e.errors()[0].field, "process.dose_layers");
+    EXPECT_NE(e.errors()[0].allowed.find("process.dose 0"), std::string::npos) << e.errors()[0].allowed;
+  }
+}
+
 TEST(SpecJson, ACustomSpecsRequiredFieldsAreNamedWhenMissing) {
   const json valid = json::parse(R"({"kind": "custom", "particles": [{"radius": 1e-5}], "duration": 1e-4})");
   EXPECT_EQ(parse_custom_spec(valid).duration, 1e-4);

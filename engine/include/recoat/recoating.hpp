@@ -52,7 +52,10 @@ struct RecoatingSpec {
   double blade_height = 1e-3;
   double overflow_length = 1e-3;
   // Process
-  double dose = 0.0;         // piston rise [m]; 0 selects the volume of one layer times 1.5
+  double dose = 0.0;         // piston rise [m]; 0: automatic, by dose_layers
+  // The automatic dose: the piston lifts the settled powder's top to the bed edges and then by
+  // this many layer volumes (t0 x bed length). The paper states only "a defined amount".
+  double dose_layers = 1.5;
   double piston_speed = 5e-3;
   double blade_speed = 10e-3;  // V_B
   double blade_travel_past_bed = 0.5e-3;  // blade stops this far beyond the right bed wall

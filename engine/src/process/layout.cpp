@@ -123,7 +123,7 @@ double blade_travel(const RecoatingSpec& s, const Layout& l) {
 }
 
 double dose(const RecoatingSpec& s, double powder_top) {
-  return s.dose > 0 ? s.dose : -powder_top + 1.5 * s.nominal_thickness * s.bed_length / s.reservoir_length;
+  return s.dose > 0 ? s.dose : -powder_top + s.dose_layers * s.nominal_thickness * s.bed_length / s.reservoir_length;
 }
 
 }  // namespace recoat::process

@@ -386,7 +386,7 @@ RunPlan plan_recoating(const RecoatingSpec& s) {
   // The reservoir's scene has a subset of the whole scene's laws: its step is no smaller.
   const double dt = planned_time_step(p.scene, s.options);
   // The automatic dose lifts the settled powder's top, somewhere above the domain floor, to
-  // the bed edges and then by 1.5 layers.
+  // the bed edges and then by dose_layers layers.
   const double steps = 3 * settle_step_bound(s.max_settle_time, dt) +
                        std::ceil(dose(s, p.layout.z_min) / (s.piston_speed * dt)) +
                        std::ceil(blade_travel(s, p.layout) / (s.blade_speed * dt));

@@ -71,6 +71,7 @@ std::vector<FieldError> validate(const RecoatingSpec& s) {
   positive("blade.height", s.blade_height);
   positive("blade.speed", s.blade_speed);
   positive("process.piston_speed", s.piston_speed);
+  positive("process.dose_layers", s.dose_layers);
   positive("process.settle_speed", s.settle_speed);
   positive("process.max_settle_time", s.max_settle_time);
   non_negative("blade.gap", s.blade_gap, ">= 0 and finite");
