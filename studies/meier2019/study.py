@@ -91,6 +91,10 @@ SWEEPS = [
     ("reservoir-depth", 3, {}, [("powder.particles", "42000,63000"), ("contact.surface_energy", gammas([0.0, GAMMA0, 4 * GAMMA0]))]),
     ("reference-21000", 3, {"powder.particles": 21000}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
+    # The dose, the last suspect for the thin 4 gamma_0 layer: the paper gives only "a defined amount";
+    # ours is 1.5 layer volumes. 2.5 takes a deeper reservoir to hold it (63,000 at full width).
+    ("dose-2.5-layers", 3, {"process.dose_layers": 2.5, "powder.particles": 63000},
+     [("contact.surface_energy", gammas(GAMMAS[2:]))]),
     # Sleeping (issue 16, lever 5), off by default: the reference's seeds with it on, each run against its
     # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
     # against the seed spread, and its gain in wall time (report.py: results/sleep.md).
@@ -109,7 +113,8 @@ BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES}
 ARCHIVED = {"reference-21000"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
-AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {"rolling-viscous", "rolling-spring"}
+AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {"rolling-viscous", "rolling-spring",
+                                                                                              "dose-2.5-layers"}
 
 RUN_FIRST = ["reference", "sleep-on", "reservoir-depth", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
              "blade-no-adhesion", "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0",
