@@ -396,13 +396,9 @@ def along_x(runs, outdir, plt):
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     axes[0].set_ylabel("powder volume per area / t0")
-    path = os.path.join(outdir, "along-x.png")
-    if drawn:
-        fig.suptitle("The layer along the bed, in 0.25 mm strips (each sphere whole in its centre's strip)", fontsize=10)
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
+    made = [save(fig, outdir, "along-x", "The layer along the bed, in 0.25 mm strips (each sphere whole in its centre's strip)")] if drawn else []
     plt.close(fig)
-    return [path] if drawn else []
+    return made
 
 
 def width_check(runs):
@@ -423,6 +419,31 @@ def width_check(runs):
             out.append(f"| {g:g} | {label} | {a.text(fmt)} | {b.text(fmt)} | {('+' if d >= 0 else '') + fmt.format(d)} | "
                        + (f"{d / pooled:+.1f}" if pooled == pooled and pooled > 0 else "-") + " |")
     return "\n".join(out) + "\n" if have else ""
+
+
+def save(fig, outdir, name, title):
+    """Titles, lays out and writes a figure as outdir/name.png; returns the path."""
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(outdir, f"{name}.png")
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def gamma_axis(ax):
+    """The x axis of every figure against gamma: the four surface energies, evenly spaced."""
+    ax.set_xticks(range(4))
+    ax.set_xticklabels(["0", "0.25", "1", "4"])
+    ax.set_xlabel("gamma / gamma_0")
+    ax.grid(alpha=0.3)
+
+
+def errorbars(ax, points, label):
+    """(x index, Stat) points with seed-std error bars; those without runs are left out."""
+    pts = [(i, st) for i, st in points if st.n]
+    if pts:
+        ax.errorbar([i for i, _ in pts], [st.mean for _, st in pts], yerr=[st.sd if st.sd == st.sd else 0.0 for _, st in pts],
+                    marker="o", capsize=3, label=label)
 
 
 def alternative_metrics(runs, outdir, plt):
@@ -447,15 +468,8 @@ def alternative_metrics(runs, outdir, plt):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
     for ax, series in zip(axes, (series_a, series_b)):
         for label, f in series:
-            pts = [(i, f(g)) for i, g in enumerate(xs)]
-            pts = [(i, st) for i, st in pts if st.n]
-            if pts:
-                ax.errorbar([i for i, _ in pts], [st.mean for _, st in pts], yerr=[st.sd if st.sd == st.sd else 0.0 for _, st in pts],
-                            marker="o", capsize=3, label=label)
-        ax.set_xticks(range(len(xs)))
-        ax.set_xticklabels(["0", "0.25", "1", "4"])
-        ax.set_xlabel("gamma / gamma_0")
-        ax.grid(alpha=0.3)
+            errorbars(ax, [(i, f(g)) for i, g in enumerate(xs)], label)
+        gamma_axis(ax)
     # gamma 0: sub-layers ~0.56, 0.62, 0.62 and <Phi_t> ~0.58; settling 0.62 and 0.54; 4 gamma_0: <z_int> ~3.1 d_max,0.
     axes[0].plot([0, 0, 0, 3], [0.56, 0.62, 0.58, 0.54], "k*", markersize=10, fillstyle="none", label="paper (about)")
     axes[1].plot([3], [3.1], "k*", markersize=10, fillstyle="none", label="paper (about)")
@@ -465,10 +479,7 @@ def alternative_metrics(runs, outdir, plt):
     axes[1].set_title("(b) mean surface height per nominal thickness", fontsize=9)
     for ax in axes:
         ax.legend(fontsize=7)
-    fig.suptitle("Alternative metrics (the paper's figure at t0 = 4 d_max,0; half width; error bars: seed std)", fontsize=10)
-    fig.tight_layout()
-    path = os.path.join(outdir, "alternative-metrics.png")
-    fig.savefig(path, dpi=110)
+    path = save(fig, outdir, "alternative-metrics", "Alternative metrics (the paper's figure at t0 = 4 d_max,0; half width; error bars: seed std)")
     plt.close(fig)
     return [path]
 
@@ -536,17 +547,10 @@ def figures(runs, outdir):
                     ax.plot([i], [value], "k" + marker, markersize=10, fillstyle="none",
                             label="paper (stars: about; triangles: bounds)" if q == "phi" and i == 0 else None)
         for ax in axes:
-            ax.set_xticks(range(len(xs)))
-            ax.set_xticklabels(["0", "0.25", "1", "4"])
-            ax.set_xlabel("gamma / gamma_0")
-            ax.grid(alpha=0.3)
+            gamma_axis(ax)
         if drawn:
             axes[0].legend(fontsize=7)
-            fig.suptitle(f"Meier et al. (2019) section 3 with recoat: {name} (error bars: seed std)", fontsize=10)
-            fig.tight_layout()
-            path = os.path.join(outdir, f"{name}.png")
-            fig.savefig(path, dpi=110)
-            made.append(path)
+            made.append(save(fig, outdir, name, f"Meier et al. (2019) section 3 with recoat: {name} (error bars: seed std)"))
         plt.close(fig)
     # The powder left along the bed (x), per run group: is the layer uniform from the blade's start to
     # the bed's end, or does it thin where the reservoir runs dry? (reference against reservoir-depth)
@@ -558,22 +562,12 @@ def figures(runs, outdir):
     if any(st.n for _, st in bulk):
         fig, ax = plt.subplots(figsize=(5.5, 3.8))
         for points, label in ((bulk, "deep bed, middle half (bulk-packing)"), (reservoir, "paper scene's reservoir (reference)")):
-            pts = [(i, st) for i, st in points if st.n]
-            if pts:
-                ax.errorbar([i for i, _ in pts], [st.mean for _, st in pts], yerr=[st.sd if st.sd == st.sd else 0.0 for _, st in pts],
-                            marker="o", capsize=3, label=label)
+            errorbars(ax, points, label)
         ax.plot([0, 3], [0.62, 0.54], "k*", markersize=11, label="paper (62 %, 54 %)")
-        ax.set_xticks(range(len(xs)))
-        ax.set_xticklabels(["0", "0.25", "1", "4"])
-        ax.set_xlabel("gamma / gamma_0")
+        gamma_axis(ax)
         ax.set_ylabel("packing fraction after settling")
-        ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-        ax.set_title("Bulk packing after settling (error bars: seed std)", fontsize=10)
-        fig.tight_layout()
-        path = os.path.join(outdir, "bulk-packing.png")
-        fig.savefig(path, dpi=110)
-        made.append(path)
+        made.append(save(fig, outdir, "bulk-packing", "Bulk packing after settling (error bars: seed std)"))
         plt.close(fig)
     return made
 

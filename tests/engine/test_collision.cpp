@@ -32,11 +32,11 @@ Outcome analytic_cutoff(double e) {
   return {-rate(a), a + delta(a) / -rate(a)};
 }
 
-// Two equal spheres, or one sphere and a plane, approaching at v0; dt = critical/50.
-Outcome collide(bool with_wall, bool cutoff, double r = 17e-6, double v0 = 0.01) {
+// Two equal spheres (ids 0 and 1, along x), or sphere 0 and a plane below it, `gap` apart and
+// approaching at v0.
+Scene approach(bool with_wall, const ContactLaw& law, double r, double v0, double gap = 0.1e-6) {
   Scene s = empty_scene();
-  s.interactions = {normal_only(0.05, 0.4, cutoff)};
-  const double gap = 0.1e-6;
+  s.interactions = {law};
   if (with_wall) {
     s.walls.push_back(floor_plane(0.0));
     s.particles = {sphere(0, Vec3(0, 0, r + gap), r, Vec3(0, 0, -v0))};
@@ -44,6 +44,12 @@ Outcome collide(bool with_wall, bool cutoff, double r = 17e-6, double v0 = 0.01)
     s.particles = {sphere(0, Vec3(-r - gap / 2, 0, 0), r, Vec3(v0 / 2, 0, 0)),
                    sphere(1, Vec3(r + gap / 2, 0, 0), r, Vec3(-v0 / 2, 0, 0))};
   }
+  return s;
+}
+
+// The collision of approach(); dt = critical/50.
+Outcome collide(bool with_wall, bool cutoff, double r = 17e-6, double v0 = 0.01) {
+  const Scene s = approach(with_wall, normal_only(0.05, 0.4, cutoff), r, v0);
   SimulationOptions o;
   o.time_step = 0.2 * std::sqrt(mass_of(r) / 0.05) / 50;
   Simulation sim(s, o);
@@ -111,32 +117,23 @@ TEST(Collision, OverlapPeakIsTheDeepestPointOfTheContactAndNamesIt) {
     const double m_eff = with_wall ? mass_of(r) : mass_of(r) / 2, w0 = std::sqrt(k / m_eff);
     const double wd = w0 * std::sqrt(1 - z * z), t_star = std::atan(wd / (z * w0)) / wd;
     const double delta_max = v0 / wd * std::exp(-z * w0 * t_star) * std::sin(wd * t_star);
-    Scene s = empty_scene();
-    s.interactions = {normal_only(k, e, false)};
-    if (with_wall) {
-      s.walls.push_back(floor_plane(0.0));
-      s.particles = {sphere(7, Vec3(0, 0, r + gap), r, Vec3(0, 0, -v0))};
-    } else {
-      s.particles = {sphere(7, Vec3(-r - gap / 2, 0, 0), r, Vec3(v0 / 2, 0, 0)),
-                     sphere(9, Vec3(r + gap / 2, 0, 0), r, Vec3(-v0 / 2, 0, 0))};
-    }
     SimulationOptions o;
     o.time_step = 0.2 * std::sqrt(mass_of(r) / k) / 50;
-    Simulation sim(s, o);
+    Simulation sim(approach(with_wall, normal_only(k, e, false), r, v0, gap), o);
     sim.run(static_cast<std::uint64_t>(3 * M_PI / wd / o.time_step));
     const OverlapPeak pk = sim.overlap_peak();
     EXPECT_NEAR(pk.relative, delta_max / r, 0.01 * delta_max / r);
     EXPECT_DOUBLE_EQ(pk.relative, sim.diagnostics().peak_relative_overlap);
     EXPECT_NEAR(pk.time, gap / v0 + t_star, 0.02 * t_star);
     if (with_wall) {
-      EXPECT_EQ(pk.particle_id, 7u);
+      EXPECT_EQ(pk.particle_id, 0u);
       EXPECT_EQ(pk.partner_id, -1);
       ASSERT_EQ(pk.wall, 0);
       EXPECT_EQ(sim.wall(0).name, "substrate");
       EXPECT_NEAR(pk.position[2], r - delta_max, 0.01 * delta_max);
     } else {
       EXPECT_EQ(pk.wall, -1);
-      EXPECT_EQ(pk.particle_id + static_cast<std::uint64_t>(pk.partner_id), 16u);  // the pair 7, 9
+      EXPECT_EQ(pk.particle_id + static_cast<std::uint64_t>(pk.partner_id), 1u);  // the pair 0, 1
       EXPECT_NEAR(std::abs(pk.position[0]), r - delta_max / 2, 0.01 * delta_max);
     }
   }
