@@ -21,15 +21,18 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import summarize  # noqa: E402
 
-VARIANTS = {  # name -> (numerics overrides, contact overrides)
-    "reference (0.05)": ({"time_step_factor": 0.05}, {}),
-    "factor 0.1": ({"time_step_factor": 0.1}, {}),
-    "factor 0.2 (default)": ({"time_step_factor": 0.2}, {}),
-    "factor 0.3": ({"time_step_factor": 0.3, "allow_unsafe_time_step": True}, {}),
-    "factor 0.4": ({"time_step_factor": 0.4, "allow_unsafe_time_step": True}, {}),
-    "0.2 + sleep": ({"time_step_factor": 0.2, "sleep": {"enabled": True}}, {}),
-    "0.3 + sleep": ({"time_step_factor": 0.3, "allow_unsafe_time_step": True, "sleep": {"enabled": True}}, {}),
-    "0.2 + Cundall-Strack slip": ({"time_step_factor": 0.2}, {"slip_history": "always_increment"}),
+OFF, ON = {"sleep": {"enabled": False}}, {"sleep": {"enabled": True}}
+# name -> (numerics overrides, contact overrides). Each names sleeping, so that a variant means the
+# same whatever the recoating default (on since 2026-12-21; "(default)" names the time step's).
+VARIANTS = {
+    "reference (0.05)": ({"time_step_factor": 0.05, **OFF}, {}),
+    "factor 0.1": ({"time_step_factor": 0.1, **OFF}, {}),
+    "factor 0.2 (default)": ({"time_step_factor": 0.2, **OFF}, {}),
+    "factor 0.3": ({"time_step_factor": 0.3, "allow_unsafe_time_step": True, **OFF}, {}),
+    "factor 0.4": ({"time_step_factor": 0.4, "allow_unsafe_time_step": True, **OFF}, {}),
+    "0.2 + sleep": ({"time_step_factor": 0.2, **ON}, {}),
+    "0.3 + sleep": ({"time_step_factor": 0.3, "allow_unsafe_time_step": True, **ON}, {}),
+    "0.2 + Cundall-Strack slip": ({"time_step_factor": 0.2, **OFF}, {"slip_history": "always_increment"}),
 }
 METRICS = [("phi_mean", "packing_fraction", "mean"), ("phi_std", "packing_fraction", "std"),
            ("z_mean", "layer_height", "mean"), ("z_std", "layer_height", "std")]

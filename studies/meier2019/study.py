@@ -95,7 +95,7 @@ SWEEPS = [
     # ours is 1.5 layer volumes. 2.5 takes a deeper reservoir to hold it (63,000 at full width).
     ("dose-2.5-layers", 3, {"process.dose_layers": 2.5, "powder.particles": 63000},
      [("contact.surface_energy", gammas(GAMMAS[2:]))]),
-    # Sleeping (issue 16, lever 5), off by default: the reference's seeds with it on, each run against its
+    # Sleeping (issue 16, lever 5; the recoating default since 2026-12-21, off in the study's base): the reference's seeds with it on, each run against its
     # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
     # against the seed spread, and its gain in wall time (report.py: results/sleep.md).
     ("sleep-on", 3, {"numerics.sleep.enabled": True},
@@ -108,7 +108,10 @@ SWEEPS = [
 # (README.md, "The reservoir's depth"). The example has 42,000 too since 2026-12-18; set here all the
 # same, so that the study's specs do not follow the example's count. A sweep's own changes come after.
 RESERVOIR_PARTICLES = 42000
-BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES}
+# Sleeping stays off, as the study began (the recoating default since 2026-12-21 is on): its runs
+# stay comparable with each other and with the runs kept from before. `sleep-on` measures what
+# the default's sleeping changes (results/sleep.md: no bias beyond 0.82 of the seed spread).
+BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False}
 # Sweeps that are reported but never submitted: runs kept from before a base change.
 ARCHIVED = {"reference-21000"}
 
@@ -116,9 +119,10 @@ ARCHIVED = {"reference-21000"}
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {"rolling-viscous", "rolling-spring",
                                                                                               "dose-2.5-layers"}
 
-RUN_FIRST = ["reference", "sleep-on", "reservoir-depth", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
+# The short half-width runs go before the two 63,000-particle reservoir-depth runs (~2 worker-hours each).
+RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
              "blade-no-adhesion", "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0",
-             "settle-speed-4g0"]
+             "reservoir-depth", "settle-speed-4g0"]
 
 
 def flatten(j, prefix, out):

@@ -57,6 +57,18 @@ TEST(SpecJson, StiffnessFollowsSurfaceEnergyUnlessGiven) {
   EXPECT_EQ(s.particle_blade->adhesion.surface_energy, 0.0);
 }
 
+// Sleeping is on by default in recoating runs only (its error at the paper's scale: bench/README.md);
+// packing and custom runs keep the engine's default, off; a spec can switch it either way.
+TEST(SpecJson, SleepingIsOnByDefaultInRecoatingRunsOnly) {
+  EXPECT_TRUE(parse_recoating_spec(json::object()).options.sleep.enabled);
+  EXPECT_FALSE(parse_recoating_spec({{"numerics", {{"sleep", {{"enabled", false}}}}}}).options.sleep.enabled);
+  EXPECT_FALSE(parse_packing_spec({{"kind", "packing"}}).options.sleep.enabled);
+  EXPECT_TRUE(parse_packing_spec({{"kind", "packing"}, {"numerics", {{"sleep", {{"enabled", true}}}}}}).options.sleep.enabled);
+  const json custom = json::parse(R"({"kind": "custom", "particles": [{"radius": 1e-5}], "duration": 1e-4})");
+  EXPECT_FALSE(parse_custom_spec(custom).options.sleep.enabled);
+  EXPECT_FALSE(SimulationOptions{}.sleep.enabled);
+}
+
 TEST(SpecJson, EachKindOfBadFieldHasItsOwnError) {
   const auto e = errors_of({{"contact", {{"restitution", 1.5}, {"friction", "high"}}},
                             {"bed", {{"length", -1}, {"lenght", 2}}},

@@ -70,6 +70,40 @@ for sha in new:
     shutil.rmtree(os.path.join(study.RUNS, sha))
 print("reuse: 12 runs copied under the new sweep's name, the never-run seed left to run")
 PY
+# pin_sleep_off.py (sleeping became the recoating default): a kept recoating run that does not name
+# sleeping gets `enabled: false` in its spec and moves to that spec's hash; packing runs and runs that
+# name it stay; a second pass moves nothing.
+/usr/bin/python3 - "$root/studies/meier2019" "$tmp/results" "$tmp/pin" <<'PY'
+import hashlib, json, os, shutil, subprocess, sys
+here, res, pin = sys.argv[1:4]
+shutil.copytree(os.path.join(res, "runs"), os.path.join(pin, "runs"))
+runs = os.path.join(pin, "runs")
+kind = {sha: json.load(open(os.path.join(runs, sha, "spec.json"))).get("kind", "recoating") for sha in os.listdir(runs)}
+assert list(kind.values()).count("recoating") == 12 and list(kind.values()).count("packing") == 12, kind
+named = next(sha for sha, k in kind.items() if k == "recoating")  # one that names sleeping already stays
+spec = json.load(open(os.path.join(runs, named, "spec.json")))
+assert "sleep" not in spec.get("numerics", {}), spec
+spec.setdefault("numerics", {})["sleep"] = {"enabled": True}
+text = json.dumps(spec, sort_keys=True, separators=(",", ":"))
+os.rename(os.path.join(runs, named), os.path.join(runs, hashlib.sha256(text.encode()).hexdigest()))
+named = hashlib.sha256(text.encode()).hexdigest()
+open(os.path.join(runs, named, "spec.json"), "w").write(text)
+out = subprocess.run([sys.executable, os.path.join(here, "pin_sleep_off.py"), "--results", pin], capture_output=True, text=True, check=True).stdout
+assert out.splitlines()[-1] == "pin_sleep_off: 11 runs moved", out
+after = set(os.listdir(runs))
+assert len(after) == 24 and named in after and {s for s, k in kind.items() if k == "packing"} <= after, after
+for sha in after:
+    text = open(os.path.join(runs, sha, "spec.json")).read()
+    assert hashlib.sha256(text.encode()).hexdigest() == sha, sha
+    s = json.loads(text)
+    if s.get("kind", "recoating") == "recoating" and sha != named:
+        assert s["numerics"]["sleep"] == {"enabled": False}, s
+        job = json.load(open(os.path.join(runs, sha, "job.json")))
+        assert job["spec_hash"] == sha and job["submitted_spec_hash"] in kind, job
+out = subprocess.run([sys.executable, os.path.join(here, "pin_sleep_off.py"), "--results", pin], capture_output=True, text=True, check=True).stdout
+assert out.splitlines()[-1] == "pin_sleep_off: 0 runs moved" and set(os.listdir(runs)) == after, out
+print("pin_sleep_off: 11 recoating runs re-keyed, packing runs and a run naming sleeping kept")
+PY
 # The report rebuilds its tables and figures from the saved runs alone.
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" \
   --base "$root/tests/server/tiny.json" --deep-bed "$root/tests/studies/tiny-deep-bed.json" > "$tmp/report.log" 2>&1 \

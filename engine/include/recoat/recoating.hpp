@@ -31,6 +31,13 @@ namespace recoat {
 // papers' rolling law and coefficient are unknown (docs/model.md Q1): no rolling resistance.
 ContactLaw paper_reference_law();
 
+// SimulationOptions as the recoating process defaults them: the engine's, with sleeping on.
+inline SimulationOptions recoating_options() {
+  SimulationOptions o;
+  o.sleep.enabled = true;
+  return o;
+}
+
 struct RecoatingSpec {
   // Powder
   SizeDistribution size_distribution;  // docs/model.md section 9, fit A
@@ -68,7 +75,11 @@ struct RecoatingSpec {
   // the resolutions; its window, floor (z = -t0) and t0 are set from this spec.
   double window_x0 = 0.0, window_x1 = 0.0;
   LayerMetricsOptions metrics;
-  SimulationOptions options;
+  // Sleeping on (the engine's default is off): at rest, most of the reservoir and the spread layer
+  // cost nothing until the blade comes near. Six paired runs at the paper's scale showed no bias
+  // beyond 0.82 of the seed-to-seed spread on any metric, for 0.81x the wall time at 42,000
+  // particles (bench/README.md, issue 16; studies/meier2019/results/sleep.md).
+  SimulationOptions options = recoating_options();
   bool stage_snapshots = true;  // keep the particles at the end of every stage (result files)
   double snapshot_interval = 0;  // [s] also keep them every this much simulated time (0: never)
 };

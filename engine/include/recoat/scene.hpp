@@ -91,8 +91,9 @@ enum class ForcePath {
 // its pair list within the list's reach is moving (|v| or |w| R above 2 x speed, or acceleration
 // above 2 x acceleration: the factor 2 keeps a calm neighbour from waking the bed). Between
 // checks a sleeper acts on awake particles as an immovable sphere; its static wall contacts are
-// not evaluated (the force on a static wall then misses them). Off by default in the engine;
-// the recoating process turns it on (its error is measured in bench/).
+// not evaluated (the force on a static wall then misses them). Off by default in the engine and
+// in the packing and custom kinds; on in the recoating process (recoating_options(); its error
+// against the seed-to-seed spread is measured in bench/README.md).
 struct SleepOptions {
   bool enabled = false;
   double speed = 2e-4;         // [m/s]
