@@ -4,7 +4,8 @@
     python3 bench/paper_timestep.py RECOAT [RESULTS_DIR] [--cells 12.5e-6,50e-6] [-o summary.md]
 
 RESULTS_DIR (default bench/results/paper-timestep) holds run folders named gG-sS-fF (studies/run_local.py:
-gamma = G gamma_0, powder seed S, time-step factor F). Every run's final particles are re-measured with
+gamma = G gamma_0, powder seed S, time-step factor F; sleeping off, as the kept runs ran before it became the
+recoating default: add numerics.sleep.enabled=false to a new one). Every run's final particles are re-measured with
 `recoat analyze` at each profile cell (the default and the calibrated one, issue 19), so the verdict
 holds for either metric definition.
 

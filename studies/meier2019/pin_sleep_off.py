@@ -8,10 +8,13 @@ study now pins `numerics.sleep.enabled: false` in its base (study.py, BASE_CHANG
 run's spec gains that field, which is what it ran with, and its folder moves to the new spec's
 SHA-256 (job.json keeps the old one as `submitted_spec_hash`). Packing runs are left alone (their
 default stays off), and so are specs that name sleeping already. Running it again changes nothing.
+Stop the study's server first, and start the next one on a new data folder: a server that still
+holds the old jobs would save them again under their old hashes (study.py, collect()).
 """
 import argparse
 import json
 import os
+import re
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -37,7 +40,8 @@ def main():
     moved, renamed = 0, {}
     for sha in sorted(os.listdir(runs)):
         folder = os.path.join(runs, sha)
-        if not os.path.exists(os.path.join(folder, "metrics.json")):
+        # A run folder is named by its hash; SHA.part is a copy study.py had not finished.
+        if not re.fullmatch(r"[0-9a-f]{64}", sha) or not os.path.exists(os.path.join(folder, "metrics.json")):
             continue
         spec = pinned(json.load(open(os.path.join(folder, "spec.json"))))
         if spec is None:
@@ -52,8 +56,9 @@ def main():
             for name in os.listdir(folder):
                 os.remove(os.path.join(folder, name))
             os.rmdir(folder)
+            renamed[sha] = new
             continue
-        with open(os.path.join(folder, "spec.json"), "w") as f:
+        with open(os.path.join(folder, "spec.json"), "w", encoding="utf-8") as f:
             f.write(canonical(spec))
         job_path = os.path.join(folder, "job.json")
         job = json.load(open(job_path)) if os.path.exists(job_path) else {}

@@ -84,15 +84,18 @@ named = next(sha for sha, k in kind.items() if k == "recoating")  # one that nam
 spec = json.load(open(os.path.join(runs, named, "spec.json")))
 assert "sleep" not in spec.get("numerics", {}), spec
 spec.setdefault("numerics", {})["sleep"] = {"enabled": True}
-text = json.dumps(spec, sort_keys=True, separators=(",", ":"))
-os.rename(os.path.join(runs, named), os.path.join(runs, hashlib.sha256(text.encode()).hexdigest()))
-named = hashlib.sha256(text.encode()).hexdigest()
-open(os.path.join(runs, named, "spec.json"), "w").write(text)
+sys.path.insert(0, here)
+import study
+os.rename(os.path.join(runs, named), os.path.join(runs, study.spec_hash(spec)))
+named = study.spec_hash(spec)
+open(os.path.join(runs, named, "spec.json"), "w", encoding="utf-8").write(study.canonical(spec))
+# A copy study.py had not finished (SHA.part) is not a run: left as it is.
+shutil.copytree(os.path.join(runs, named), os.path.join(runs, named + ".part"))
 out = subprocess.run([sys.executable, os.path.join(here, "pin_sleep_off.py"), "--results", pin], capture_output=True, text=True, check=True).stdout
 assert out.splitlines()[-1] == "pin_sleep_off: 11 runs moved", out
 after = set(os.listdir(runs))
-assert len(after) == 24 and named in after and {s for s, k in kind.items() if k == "packing"} <= after, after
-for sha in after:
+assert len(after) == 25 and named in after and named + ".part" in after and {s for s, k in kind.items() if k == "packing"} <= after, after
+for sha in after - {named + ".part"}:
     text = open(os.path.join(runs, sha, "spec.json")).read()
     assert hashlib.sha256(text.encode()).hexdigest() == sha, sha
     s = json.loads(text)
