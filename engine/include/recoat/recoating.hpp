@@ -77,8 +77,8 @@ struct RecoatingSpec {
   LayerMetricsOptions metrics;
   // Sleeping on (the engine's default is off): at rest, most of the reservoir and the spread layer
   // cost nothing until the blade comes near. Six paired runs at the paper's scale showed no bias
-  // beyond 0.82 of the seed-to-seed spread on any metric, for 0.81x the wall time at 42,000
-  // particles (bench/README.md, issue 16; studies/meier2019/results/sleep.md).
+  // beyond 0.82 of the seed-to-seed spread on any metric, for 0.74-0.81x the wall time at 42,000
+  // particles (two seeds; bench/README.md, issue 16; studies/meier2019/results/sleep.md).
   SimulationOptions options = recoating_options();
   bool stage_snapshots = true;  // keep the particles at the end of every stage (result files)
   double snapshot_interval = 0;  // [s] also keep them every this much simulated time (0: never)
