@@ -448,6 +448,7 @@ nlohmann::json layer_metrics_json(const LayerMetrics& m) {
       {"nominal_thickness", m.nominal_thickness},
       {"sublayers", sub},
       {"empty_bin_fraction", m.empty_bin_fraction},
+      {"bare_substrate_fraction", m.bare_substrate_fraction},
   };
 }
 

@@ -172,6 +172,9 @@ TEST(LayerMetrics, SimpleCubicLatticeGivesPiOverSix) {
   ASSERT_EQ(m.sublayers.size(), 3u);
   for (const auto& s : m.sublayers) EXPECT_NEAR(s.packing_fraction, kPi / 6, 1e-8);
   EXPECT_EQ(m.empty_bin_fraction, 0.0);
+  // Seen from above, each 50 um square shows its corners around the disc: 1 - pi/4 of it bare
+  // (to the 2.5 um rays' sampling of the disc).
+  EXPECT_NEAR(m.bare_substrate_fraction, 1 - kPi / 4, 0.005);
   EXPECT_EQ(m.particles_in_window, 96u);
 }
 
@@ -181,6 +184,29 @@ TEST(LayerMetrics, EmptyBed) {
   EXPECT_EQ(m.layer_height_std, 0.0);
   EXPECT_EQ(m.packing_fraction.mean(), 0.0);
   EXPECT_EQ(m.empty_bin_fraction, 1.0);
+  EXPECT_EQ(m.bare_substrate_fraction, 1.0);
+}
+
+TEST(LayerMetrics, BareSubstrateIsTheAreaNoSphereCovers) {
+  const LayerMetricsOptions o = small_window();
+  const double r = 20e-6, cx = 151e-6, cy = 52e-6, ds = o.ray_spacing, area = 400e-6 * 200e-6;
+  // The rays whose centres lie in the disc, counted one by one.
+  const int nx = static_cast<int>(std::lround(400e-6 / ds)), ny = static_cast<int>(std::lround(200e-6 / ds));
+  int inside = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      inside += std::hypot((i + 0.5) * ds - cx, (j + 0.5) * ds - cy) < r;
+  const double sampled = 1 - double(inside) / (nx * ny);
+  // ... which is the disc's area to within the rays on its rim.
+  EXPECT_NEAR(sampled, 1 - kPi * r * r / area, 2 * kPi * r * ds / area);
+  // One sphere, resting on the floor or floating above it, hides the disc of its radius.
+  for (double z : {r, 100e-6})
+    EXPECT_NEAR(measure_layer({Vec3(cx, cy, z)}, {r}, o).bare_substrate_fraction, sampled, 1e-12) << z;
+  // Two spheres hide the union of their discs: a smaller one above the first adds nothing.
+  const LayerMetrics both = measure_layer({Vec3(cx, cy, r), Vec3(cx, cy, 3 * r)}, {r, 0.5 * r}, o);
+  EXPECT_NEAR(both.bare_substrate_fraction, sampled, 1e-12);
+  // A sphere wholly below the floor is not on the substrate.
+  EXPECT_EQ(measure_layer({Vec3(150e-6, 50e-6, -2 * r)}, {r}, o).bare_substrate_fraction, 1.0);
 }
 
 TEST(LayerMetrics, SingleSphereAndSphereOnBinCorner) {

@@ -48,6 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (double phi : m.packing_fraction.value)
       FUZZ_ASSERT(std::isfinite(phi) && phi >= -1e-12 && phi <= spheres * (1 + 1e-9 + rounding) + 1e-12);
     FUZZ_ASSERT(m.empty_bin_fraction >= 0 && m.empty_bin_fraction <= 1);
+    FUZZ_ASSERT(m.bare_substrate_fraction >= 0 && m.bare_substrate_fraction <= 1);
   } catch (const std::invalid_argument&) {  // measure_layer's refusal of impossible options
   }
   return 0;

@@ -203,7 +203,7 @@ TEST(SpecJson, MetricsDocumentHasTheAgreedKeys) {
   r.metrics = measure_layer({}, {}, LayerMetricsOptions{});
   const json j = metrics_json(r, {12.5, 2});
   for (const char* k : {"packing_fraction", "packing_fraction_nominal", "layer_height", "sublayers",
-                        "empty_bin_fraction", "reservoir_packing_fraction", "particles", "run"})
+                        "empty_bin_fraction", "bare_substrate_fraction", "reservoir_packing_fraction", "particles", "run"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(j["layer_height"].contains("mean_over_nominal"));
   EXPECT_EQ(j["run"]["wall_time"], 12.5);

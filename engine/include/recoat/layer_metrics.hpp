@@ -58,6 +58,11 @@ struct LayerMetrics {
   double nominal_thickness = 0;        // t0 [m]
   std::vector<Sublayer> sublayers;     // up to t0
   double empty_bin_fraction = 0;
+  // The substrate seen from above: the fraction of the surface-profile rays that meet no sphere.
+  // A continuous layer hides nearly all of it (gamma = 0 at t0 = 3 d_max,0: 1e-4), a sparse one
+  // does not (t0 = d_max,0: about half); a dense single layer of equal spheres leaves at least
+  // 1 - pi / (2 sqrt 3) = 9 %. The paper's "blank spots", at the ray spacing's resolution.
+  double bare_substrate_fraction = 0;
   std::size_t particles_in_window = 0; // centres inside the window and below the floor + 2 t0
 };
 

@@ -124,6 +124,9 @@ LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<d
       double& cell = out.surface_profile.value[ci + static_cast<std::size_t>(px) * cj];
       cell = std::max(cell, ray[i + static_cast<std::size_t>(rx) * j] - o.floor_z);
     }
+  std::size_t bare = 0;  // a ray no sphere raised above the floor
+  for (double top : ray) bare += top <= o.floor_z;
+  out.bare_substrate_fraction = double(bare) / ray.size();
   out.layer_height = out.surface_profile.mean();
   out.layer_height_std = out.surface_profile.stddev();
   out.nominal_thickness = o.nominal_thickness;
