@@ -10,6 +10,8 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
                            (mean +- seed std where there are seeds) and a verdict;
   results/sensitivity.md   the tier-3 runs (rolling resistance, the 4 gamma_0 suspects) against the
                            reference at their gamma and width;
+  results/bare-substrate.csv  the bare substrate fraction of runs saved before the engine wrote it,
+                           re-measured from their kept particles (--recoat, once per run);
   results/width.md         the reference at half width against the paper's width (Tier 2 and the
                            rolling sweeps run at half width, study.py);
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
@@ -59,7 +61,7 @@ def load(results):
                 "sha": sha, "sweep": spec.get("name", "").removeprefix("meier2019-"), "spec": spec, "metrics": m,
                 "gamma": get(spec, "contact.surface_energy", 0.0) / GAMMA0, "seed": get(spec, "powder.seed", 1),
                 "t0": nan, "phi": nan, "phi_std": nan, "phi_t0": nan, "t_over_t0": nan, "z": nan, "z_std": nan,
-                "empty": nan, "reservoir": nan, "sublayers": [], "bulk": m["bulk_packing_fraction"],
+                "empty": nan, "bare": nan, "reservoir": nan, "sublayers": [], "bulk": m["bulk_packing_fraction"],
                 "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"], "job": job})
             continue
         t0 = get(spec, "bed.nominal_thickness", 150e-6)
@@ -71,10 +73,56 @@ def load(results):
             "phi_t0": m["packing_fraction_nominal"]["mean"],
             "t_over_t0": m["layer_height"]["mean_over_nominal"], "z": m["layer_height"]["mean"] / D_MAX0,
             "z_std": m["layer_height"]["std"] / D_MAX0, "empty": m.get("empty_bin_fraction", 0.0),
+            "bare": m.get("bare_substrate_fraction", nan),
             "reservoir": m.get("reservoir_packing_fraction", float("nan")),
             "sublayers": [s["packing_fraction"] for s in subl], "bulk": nan,
             "wall_time": job.get("wall_time") or m["run"].get("wall_time"), "steps": m["run"]["steps"], "job": job})
     return runs
+
+
+def fill_bare_substrate(runs, results, recoat):
+    """The bare substrate fraction of runs saved before the engine wrote it (2026-12-22): re-measured
+    by `recoat analyze` on each run's kept particles, at the run's own window, and kept in
+    results/bare-substrate.csv, so that the report needs no build once they are in."""
+    path = os.path.join(results, "bare-substrate.csv")
+    known = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            known = {row["sha"]: float(row["bare_substrate_fraction"]) for row in csv.DictReader(f)}
+    missing = [r for r in runs if r["bare"] != r["bare"] and r["spec"].get("kind") != "packing"]
+    added = 0
+    for r in missing:
+        if r["sha"] in known:
+            r["bare"] = known[r["sha"]]
+        elif recoat and os.path.exists(recoat) and os.path.exists(os.path.join(r["folder"], "particles.csv.gz")):
+            r["bare"] = known[r["sha"]] = remeasure_bare(recoat, r)
+            added += 1
+    if added:
+        with open(path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["sha", "bare_substrate_fraction"])
+            for sha in sorted(known):
+                w.writerow([sha, repr(known[sha])])
+    left = sum(1 for r in missing if r["bare"] != r["bare"])
+    if left:
+        print(f"report: {left} runs without a bare substrate fraction (no {recoat} to re-measure them)", file=sys.stderr)
+
+
+def remeasure_bare(recoat, run):
+    import shutil
+    import tempfile
+    from calibrate_profile import measure
+    work = tempfile.mkdtemp(prefix="recoat-report-")
+    try:
+        particles = os.path.join(work, "particles.csv")
+        with gzip.open(os.path.join(run["folder"], "particles.csv.gz"), "rb") as src, open(particles, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+        m = get(run["spec"], "metrics", {}) or {}
+        measure(recoat, particles, run["spec"], m.get("ray_spacing", 2.5e-6), m.get("profile_cell", 12.5e-6), work,
+                m.get("bin_size", 1e-4))
+        return json.load(open(os.path.join(work, "m", "metrics.json")))["bare_substrate_fraction"]
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def write_csv(runs, path):
@@ -85,6 +133,8 @@ def write_csv(runs, path):
             v = get(r["spec"], f)
             row[f] = "" if v is None else json.dumps(v)
         flatten(r["metrics"], "", row)
+        if "bare_substrate_fraction" not in row and r["bare"] == r["bare"]:
+            row["bare_substrate_fraction"] = repr(r["bare"])  # re-measured (fill_bare_substrate)
         rows.append(row)
     cols = ["sweep", "spec_sha256"] + FIELDS
     cols += sorted({k for row in rows for k in row} - set(cols))
@@ -143,6 +193,24 @@ def reference_for(run):
     return "reference-half-width" if half else "reference"
 
 
+MONOLAYER_BARE = 1 - math.pi / (2 * math.sqrt(3))  # the substrate a dense single layer of equal spheres leaves bare
+CONTINUOUS_BARE = 0.01  # our reading of the paper's "only a few blank spots"
+
+
+def continuous_from(runs, g):
+    """The bare substrate fraction at t0 = 1, 2, 3, 4 d_max,0 at gamma g, all at half width (the
+    layer-thickness sweeps and the half-width reference), as (t0 / d_max,0, Stat over seeds)."""
+    out = []
+    for n in (1, 2, 3, 4):
+        if n == 3:
+            chosen = pick(runs, "reference-half-width", g)
+        else:
+            sweep = "layer-thickness-4dmax" if n == 4 else "layer-thickness"
+            chosen = [r for r in pick(runs, sweep, g) if abs(r["t0"] - n * D_MAX0) < 1e-12]
+        out.append((n, stat(chosen, "bare")))
+    return out
+
+
 def statements(runs):
     ref = lambda g: pick(runs, "reference", g)  # noqa: E731  (Tier 1: the paper's width)
     base = lambda g: pick(runs, "reference-half-width", g)  # noqa: E731  (what a Tier 2 variation changes)
@@ -187,9 +255,24 @@ def statements(runs):
     add("t0 = 4 d_max,0, 4 gamma_0: <z_int> / d_max,0", "~3.1", s, about(s, 3.1))
     s = stat(t4(4), "z_std")
     add("t0 = 4 d_max,0, 4 gamma_0: std z_int / d_max,0", "~0.6", s, about(s, 0.6))
+    # "Continuous" is read off the substrate seen from above (the bare substrate fraction): a layer
+    # shows more of it than a dense single layer of equal spheres does (MONOLAYER_BARE) only where it
+    # is not even one layer, and "only a few blank spots" is read as below CONTINUOUS_BARE.
     t1 = [r for r in runs if r["sweep"] == "layer-thickness" and abs(r["t0"] - D_MAX0) < 1e-12]
-    s = stat(t1, "empty")
-    add("t0 = d_max,0: no continuous layer (empty-bin fraction, all gamma)", "> 0", s, check(s, lambda x: x > 0))
+    bare1 = [(g, stat([r for r in t1 if abs(r["gamma"] - g) < 1e-9], "bare")) for g in (0, 0.25, 1, 4)]
+    have = [(g, b.mean) for g, b in bare1 if b.n]
+    rows.append((f"t0 = d_max,0: no continuous layer (bare substrate fraction above a dense single layer's {MONOLAYER_BARE:.3f}, all gamma)",
+                 "sparse", ", ".join(f"{g:g}: {v:.3f}" for g, v in have) or "not run yet",
+                 "-" if len(have) < 4 else ("holds" if all(v > MONOLAYER_BARE for _, v in have) else "does not hold")))
+    for g, paper in ((0, 2), (0.25, 2), (1, 3), (4, 4)):
+        fracs = continuous_from(runs, g)
+        done = all(b.n for _, b in fracs)
+        first = next((n for n, b in fracs if b.mean < CONTINUOUS_BARE), "above 4") if done else "-"
+        seen = ", ".join(f"{n:g}: {b.mean:.4f}" for n, b in fracs if b.n)
+        label = {0: "gamma 0", 0.25: "0.25 gamma_0", 1: "gamma_0", 4: "4 gamma_0"}[g]
+        rows.append((f"continuous layer (bare substrate below {CONTINUOUS_BARE:.0%}) from t0 = ? d_max,0, {label}",
+                     f"{paper}", f"{first} (bare at t0 / d_max,0 = {seen or 'not run yet'})",
+                     "-" if not done else ("holds" if first == paper else "does not hold")))
     for g in (0, 4):
         a, b = stat(base(g), "phi"), stat(t4(g), "phi")
         spread = max(2 * (a.sd if a.sd == a.sd else 0.0), 0.02)
@@ -223,8 +306,9 @@ def statements(runs):
     add("gamma_W = 0, mu_W = mu, 4 gamma_0: no layer (<Phi_t>)", "0", s, check(s, lambda x: x < 0.05))
     s = stat(sub(4, 0, 0.4), "t_over_t0")
     add("gamma_W = 0, mu_W = mu, 4 gamma_0: no layer (t / t0)", "0", s, check(s, lambda x: x < 0.1))
-    s = stat(sub(4, 0.25, 0.4), "empty")
-    add("gamma_W = gamma/4, 4 gamma_0: patchy (empty-bin fraction)", "patchy", s, check(s, lambda x: x > 0.05))
+    s = stat(sub(4, 0.25, 0.4), "bare")
+    add(f"gamma_W = gamma/4, 4 gamma_0: patchy (bare substrate fraction above a dense single layer's {MONOLAYER_BARE:.3f})",
+        "patchy", s, check(s, lambda x: x > MONOLAYER_BARE))
     a, b = stat(sub(4, 0, 0.8), "phi"), stat(sub(4, 0.25, 0.4), "phi")
     rows.append(("gamma_W = 0 with 2 mu about as gamma/4 (<Phi_t>, 4 gamma_0)", "about equal", f"{a.text()} vs {b.text()}",
                  "-" if not (a.n and b.n) else ("holds" if abs(a.mean - b.mean) <= 0.1 * max(a.mean, b.mean, 0.05) else "does not hold")))
@@ -591,6 +675,8 @@ def main():
     ap.add_argument("--figures", default=os.path.join(HERE, "figures"))
     ap.add_argument("--base", default=REFERENCE, help="study.py's --base (the tests' tiny study has its own)")
     ap.add_argument("--deep-bed", default=DEEP_BED, help="study.py's --deep-bed")
+    ap.add_argument("--recoat", default=os.path.join(HERE, "..", "..", "build", "runner", "recoat"),
+                    help="the runner that re-measures runs saved without a bare substrate fraction (results/bare-substrate.csv keeps them)")
     ap.add_argument("--readme", default="auto",
                     help="the README whose statements block is rewritten (default: this study's when --results is its own; '' for none)")
     a = ap.parse_args()
@@ -607,6 +693,7 @@ def main():
         print(f"report: {len(strays)} runs that are no combination of their sweep as it stands (left out): {', '.join(names)}",
               file=sys.stderr)
         runs = [r for r in runs if current.get(r["sha"]) == r["sweep"]]
+    fill_bare_substrate(runs, a.results, a.recoat)
     write_csv(runs, os.path.join(a.results, "all-runs.csv"))
     rows = statements(runs)
     with open(os.path.join(a.results, "statements.md"), "w") as f:
