@@ -568,6 +568,37 @@ def alternative_metrics(runs, outdir, plt):
     return [path]
 
 
+def continuity(runs, outdir, plt):
+    """The substrate seen from above against the nominal thickness, one line per gamma (half width),
+    with the two readings of the statements table and where the paper calls each layer continuous."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    drawn = False
+    for g, onset, colour in ((0, 2, "C0"), (0.25, 2, "C1"), (1, 3, "C2"), (4, 4, "C3")):
+        pts = [(n, b) for n, b in continuous_from(runs, g) if b.n]
+        if not pts:
+            continue
+        drawn = True
+        ax.errorbar([n for n, _ in pts], [max(b.mean, 1e-5) for _, b in pts], yerr=[b.sd if b.sd == b.sd else 0.0 for _, b in pts],
+                    marker="o", capsize=3, color=colour, label=f"gamma = {g:g} gamma_0")
+        ax.plot([onset], [CONTINUOUS_BARE], marker="*", color=colour, markersize=12, fillstyle="none", ls="none",
+                label="paper: continuous from here" if g == 0 else None)
+    if not drawn:
+        plt.close(fig)
+        return []
+    ax.axhline(MONOLAYER_BARE, color="k", ls="--", lw=0.8)
+    ax.text(1.02, MONOLAYER_BARE * 1.1, "a dense single layer of equal spheres", fontsize=7)
+    ax.axhline(CONTINUOUS_BARE, color="k", ls=":", lw=0.8)
+    ax.text(1.02, CONTINUOUS_BARE * 1.1, "1 %: our reading of 'a few blank spots'", fontsize=7)
+    ax.set_yscale("log")
+    ax.set_xticks([1, 2, 3, 4])
+    ax.set_xlabel("nominal layer thickness t0 / d_max,0")
+    ax.set_ylabel("bare substrate fraction (seen from above)")
+    ax.legend(fontsize=7, loc="lower left")
+    out = [save(fig, outdir, "continuity", "Where the layer becomes continuous (half width)")]
+    plt.close(fig)
+    return out
+
+
 def figures(runs, outdir):
     import matplotlib
     matplotlib.use("Agg")
@@ -640,6 +671,7 @@ def figures(runs, outdir):
     # the bed's end, or does it thin where the reservoir runs dry? (reference against reservoir-depth)
     made += along_x(runs, outdir, plt)
     made += alternative_metrics(runs, outdir, plt)
+    made += continuity(runs, outdir, plt)
     # The bulk packing of a deep settled bed (and the paper scene's reservoir) against the paper's two values.
     bulk = [(i, stat(pick(runs, "bulk-packing", x), "bulk")) for i, x in enumerate(xs)]
     reservoir = [(i, stat(pick(runs, "reference", x), "reservoir")) for i, x in enumerate(xs)]
