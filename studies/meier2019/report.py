@@ -17,7 +17,9 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
                            gamma / gamma_0, one line per variation, error bars over seeds; and
                            bulk-packing.png, the settled packing against the paper's two values;
-                           alternative-metrics.png, the paper's figure of that name (t0 = 4 d_max,0).
+                           alternative-metrics.png, the paper's figure of that name (t0 = 4 d_max,0);
+                           continuity.png, the bare substrate fraction against t0 (where the layer
+                           becomes continuous).
 A run belongs to the sweep its spec is named after (study.py names each sweep's base spec
 meier2019-SWEEP). Verdicts: an "about X" statement holds where the paper's X lies within ours
 +- max(2 seed std, 10 % of X); an inequality or a trend is checked as stated.
