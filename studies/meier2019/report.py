@@ -31,11 +31,14 @@ import math
 import datetime
 import json
 import os
+import shutil
 import statistics
 import sys
+import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
+from calibrate_profile import measure  # noqa: E402  (re-measures a kept run with `recoat analyze`)
 from study import DEEP_BED, GAMMA0, HALF_WIDTH, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
@@ -111,9 +114,6 @@ def fill_bare_substrate(runs, results, recoat):
 
 
 def remeasure_bare(recoat, run):
-    import shutil
-    import tempfile
-    from calibrate_profile import measure
     work = tempfile.mkdtemp(prefix="recoat-report-")
     try:
         particles = os.path.join(work, "particles.csv")
@@ -590,7 +590,7 @@ def continuity(runs, outdir, plt):
     ax.axhline(MONOLAYER_BARE, color="k", ls="--", lw=0.8)
     ax.text(1.02, MONOLAYER_BARE * 1.1, "a dense single layer of equal spheres", fontsize=7)
     ax.axhline(CONTINUOUS_BARE, color="k", ls=":", lw=0.8)
-    ax.text(1.02, CONTINUOUS_BARE * 1.1, "1 %: our reading of 'a few blank spots'", fontsize=7)
+    ax.text(1.02, CONTINUOUS_BARE * 1.1, f"{CONTINUOUS_BARE:.0%}: our reading of 'a few blank spots'", fontsize=7)
     ax.set_yscale("log")
     ax.set_xticks([1, 2, 3, 4])
     ax.set_xlabel("nominal layer thickness t0 / d_max,0")
