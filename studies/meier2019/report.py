@@ -298,7 +298,10 @@ def statements(runs):
         ok = "-" if not (a.n and b.n) else (
             ("holds" if abs(b.mean - a.mean) <= max(2 * (a.sd if a.sd == a.sd else 0.0), 0.1 * abs(a.mean)) else "does not hold")
             if want == 0 else ("holds" if (b.mean - a.mean) * want > 0 else "does not hold"))
-        rows.append((f"gamma_B = 0 at 4 gamma_0: {label}", paper, f"{a.text()} -> {b.text()}", ok))
+        # The paper's "slightly" is a size as well as a sign: print the change in the reference's seed std.
+        size = "" if not (a.n and b.n) else f": {b.mean - a.mean:+.3f}" + (
+            f", {(b.mean - a.mean) / a.sd:+.1f} seed std" if a.sd == a.sd and a.sd > 0 else "")
+        rows.append((f"gamma_B = 0 at 4 gamma_0: {label}", paper, f"{a.text()} -> {b.text()}{size}", ok))
     a0, b4 = stat(base(0), "phi"), stat(pick(runs, "blade-no-adhesion", 4), "phi")
     rows.append(("gamma_B = 0 at 4 gamma_0: the gamma 0 level of <Phi_t> not reached", "not reached",
                  f"{b4.text()} vs {a0.text()}", "-" if not (a0.n and b4.n) else ("holds" if b4.mean < a0.mean else "does not hold")))
