@@ -199,9 +199,9 @@ MONOLAYER_BARE = 1 - math.pi / (2 * math.sqrt(3))  # the substrate a dense singl
 CONTINUOUS_BARE = 0.01  # our reading of the paper's "only a few blank spots"
 
 
-def continuous_from(runs, g):
-    """The bare substrate fraction at t0 = 1, 2, 3, 4 d_max,0 at gamma g, all at half width (the
-    layer-thickness sweeps and the half-width reference), as (t0 / d_max,0, Stat over seeds)."""
+def over_thickness(runs, g, key, index=None):
+    """A quantity at t0 = 1, 2, 3, 4 d_max,0 at gamma g, all at half width (the layer-thickness
+    sweeps and the half-width reference), as [(t0 / d_max,0, Stat over seeds)]."""
     out = []
     for n in (1, 2, 3, 4):
         if n == 3:
@@ -209,8 +209,50 @@ def continuous_from(runs, g):
         else:
             sweep = "layer-thickness-4dmax" if n == 4 else "layer-thickness"
             chosen = [r for r in pick(runs, sweep, g) if abs(r["t0"] - n * D_MAX0) < 1e-12]
-        out.append((n, stat(chosen, "bare")))
+        out.append((n, stat(chosen, key, index)))
     return out
+
+
+def continuous_from(runs, g):
+    """The bare substrate fraction at t0 = 1, 2, 3, 4 d_max,0 at gamma g (over_thickness)."""
+    return over_thickness(runs, g, "bare")
+
+
+def thickness_rows(runs):
+    """The paper's statements on how the layer changes with t0 (its section "layer thickness")."""
+    gammas = (0, 0.25, 1, 4)
+    rows = []
+    series = {key: {g: over_thickness(runs, g, key) for g in gammas} for key in ("phi", "t_over_t0", "z", "z_std")}
+    done = lambda key, ns: all(b.n for g in gammas for n, b in series[key][g] if n in ns)  # noqa: E731
+
+    def rising(key, ns):
+        return all(all(a.mean < b.mean for (n, a), (m, b) in zip(s, s[1:]) if n in ns and m in ns)
+                   for s in series[key].values())
+
+    def shown(key, ns, f=lambda n, v: v):
+        return "; ".join(f"{g:g}: " + ", ".join(f"{f(n, b.mean):.3f}" for n, b in series[key][g] if n in ns and b.n)
+                         for g in gammas)
+    rows.append(("<Phi_t> rises with t0 (d_max,0 to 4 d_max,0), every gamma (listed: t0 = 1, 2, 3, 4 d_max,0)", "rises",
+                 shown("phi", (1, 2, 3, 4)), "-" if not done("phi", (1, 2, 3, 4)) else
+                 ("holds" if rising("phi", (1, 2, 3, 4)) else "does not hold")))
+    rows.append(("t / t0 rises with t0 from 2 to 4 d_max,0, every gamma", "rises", shown("t_over_t0", (2, 3, 4)),
+                 "-" if not done("t_over_t0", (2, 3, 4)) else ("holds" if rising("t_over_t0", (2, 3, 4)) else "does not hold")))
+    # "Almost independent of t0" read against what does depend on something: the quantity's range over
+    # t0 = 2-4 d_max,0 at each gamma must stay below its change from gamma 0 to 4 gamma_0 at 3 d_max,0.
+    for key, label, f in (("z", "(t - t0) / d_max,0", lambda n, v: v - n), ("z_std", "std z_int / d_max,0", lambda n, v: v)):
+        ok = "-"
+        if done(key, (2, 3, 4)):
+            at3 = {g: dict(series[key][g])[3].mean - (3 if key == "z" else 0) for g in gammas}
+            across = abs(at3[4] - at3[0])
+            spans = [max(f(n, b.mean) for n, b in series[key][g] if n > 1) - min(f(n, b.mean) for n, b in series[key][g] if n > 1)
+                     for g in gammas]
+            ok = "holds" if max(spans) < across else "does not hold"
+            label_span = f" (range over t0 at most {max(spans):.3f}, change over gamma {across:.3f})"
+        else:
+            label_span = ""
+        rows.append((f"{label} almost independent of t0 (2-4 d_max,0){label_span}", "almost independent",
+                     shown(key, (2, 3, 4), f), ok))
+    return rows
 
 
 def statements(runs):
@@ -257,6 +299,14 @@ def statements(runs):
     add("t0 = 4 d_max,0, 4 gamma_0: <z_int> / d_max,0", "~3.1", s, about(s, 3.1))
     s = stat(t4(4), "z_std")
     add("t0 = 4 d_max,0, 4 gamma_0: std z_int / d_max,0", "~0.6", s, about(s, 0.6))
+    # The paper's reason the third sub-layer is looser than the bottom one at 4 gamma_0: the surface's
+    # depressions, <z_int> - std z_int ~ 2.5 d_max,0, reach into [2d, 3d].
+    a, b = stat(t4(4), "sublayers", 0), stat(t4(4), "sublayers", 2)
+    rows.append(("t0 = 4 d_max,0, 4 gamma_0: sub-layer 3 [2d, 3d] looser than sub-layer 1 [0, d]", "below",
+                 f"{b.text()} vs {a.text()}", "-" if not (a.n and b.n) else ("holds" if b.mean < a.mean else "does not hold")))
+    s = Stat([r["z"] - r["z_std"] for r in t4(4)])
+    add("t0 = 4 d_max,0, 4 gamma_0: (<z_int> - std z_int) / d_max,0", "2.5", s, about(s, 2.5))
+    rows.extend(thickness_rows(runs))
     # "Continuous" is read off the substrate seen from above (the bare substrate fraction): a layer
     # shows more of it than a dense single layer of equal spheres does (MONOLAYER_BARE) only where it
     # is not even one layer, and "only a few blank spots" is read as below CONTINUOUS_BARE.
@@ -559,15 +609,18 @@ def alternative_metrics(runs, outdir, plt):
         for label, f in series:
             errorbars(ax, [(i, f(g)) for i, g in enumerate(xs)], label)
         gamma_axis(ax)
-    # gamma 0: sub-layers ~0.56, 0.62, 0.62 and <Phi_t> ~0.58; settling 0.62 and 0.54; 4 gamma_0: <z_int> ~3.1 d_max,0.
-    axes[0].plot([0, 0, 0, 3], [0.56, 0.62, 0.58, 0.54], "k*", markersize=10, fillstyle="none", label="paper (about)")
+    # gamma 0: sub-layers ~0.56, 0.62, 0.62 and <Phi_t> ~0.58; settling 0.62 and 0.54; [d, 2d] at 4 gamma_0
+    # 0.46; 4 gamma_0: <z_int> ~3.1 d_max,0.
+    axes[0].plot([0, 0, 0, 3, 3], [0.56, 0.62, 0.58, 0.54, 0.46], "k*", markersize=10, fillstyle="none", label="paper (about)")
     axes[1].plot([3], [3.1], "k*", markersize=10, fillstyle="none", label="paper (about)")
     axes[0].set_ylabel("mean packing fraction")
     axes[0].set_title("(a) t0 = 4 d_max,0: packing by volume", fontsize=9)
     axes[1].set_ylabel("<z_int> / d_max,0")
     axes[1].set_title("(b) mean surface height per nominal thickness", fontsize=9)
-    for ax in axes:
-        ax.legend(fontsize=7)
+    axes[0].legend(fontsize=7)
+    # Room above the t0 = 4 d_max,0 line, so that the legend does not hide the paper's 4 gamma_0 point.
+    axes[1].set_ylim(0, 5.2)
+    axes[1].legend(fontsize=7, loc="upper right", ncol=2)
     path = save(fig, outdir, "alternative-metrics", "Alternative metrics (the paper's figure at t0 = 4 d_max,0; half width; error bars: seed std)")
     plt.close(fig)
     return [path]
