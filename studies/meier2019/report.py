@@ -342,19 +342,34 @@ def statements(runs):
     have = [(g, s.mean) for g, s in phis if s.n]
     rows.append(("<Phi_t> falls with gamma at 10 V0", "falls", ", ".join(f"{g:g}: {v:.3f}" for g, v in have) or "not run yet",
                  "-" if len(have) < 4 else ("holds" if all(x[1] > y[1] for x, y in zip(have, have[1:])) else "does not hold")))
-    for key, label, paper, want in (("t_over_t0", "t / t0", "slightly up", +1), ("z_std", "std z_int", "slightly down", -1),
-                                    ("phi_std", "std Phi_t", "noticeably down", -1), ("phi", "<Phi_t>", "about unchanged", 0)):
+    # "Slightly" and "noticeably" are sizes as well as signs, read with the table's "about" tolerance,
+    # max(2 seed std, 10 % of the reference value): a slight change stays within it, a noticeable one
+    # leaves it; "about unchanged" is no change beyond it. The change is printed in seed std too.
+    for key, label, paper, want, size in (("t_over_t0", "t / t0", "slightly up", +1, "slight"),
+                                          ("z_std", "std z_int", "slightly down", -1, "slight"),
+                                          ("phi_std", "std Phi_t", "noticeably down", -1, "noticeable"),
+                                          ("phi", "<Phi_t>", "about unchanged", 0, "none")):
         a, b = stat(base(4), key), stat(pick(runs, "blade-no-adhesion", 4), key)
-        ok = "-" if not (a.n and b.n) else (
-            ("holds" if abs(b.mean - a.mean) <= max(2 * (a.sd if a.sd == a.sd else 0.0), 0.1 * abs(a.mean)) else "does not hold")
-            if want == 0 else ("holds" if (b.mean - a.mean) * want > 0 else "does not hold"))
-        # The paper's "slightly" is a size as well as a sign: print the change in the reference's seed std.
-        size = "" if not (a.n and b.n) else f": {b.mean - a.mean:+.3f}" + (
-            f", {(b.mean - a.mean) / a.sd:+.1f} seed std" if a.sd == a.sd and a.sd > 0 else "")
-        rows.append((f"gamma_B = 0 at 4 gamma_0: {label}", paper, f"{a.text()} -> {b.text()}{size}", ok))
-    a0, b4 = stat(base(0), "phi"), stat(pick(runs, "blade-no-adhesion", 4), "phi")
-    rows.append(("gamma_B = 0 at 4 gamma_0: the gamma 0 level of <Phi_t> not reached", "not reached",
-                 f"{b4.text()} vs {a0.text()}", "-" if not (a0.n and b4.n) else ("holds" if b4.mean < a0.mean else "does not hold")))
+        ok, shown = "-", ""
+        if a.n and b.n:
+            change = b.mean - a.mean
+            tol = max(2 * (a.sd if a.sd == a.sd else 0.0), 0.1 * abs(a.mean))
+            shown = f": {change:+.3f}" + (f", {change / a.sd:+.1f} seed std" if a.sd == a.sd and a.sd > 0 else "")
+            if want == 0:
+                ok = "holds" if abs(change) <= tol else "does not hold"
+            elif change * want <= 0:
+                ok = "does not hold"
+            elif size == "slight":
+                ok = "holds" if abs(change) <= tol else f"direction holds, size does not ({abs(change) / abs(a.mean):.0%} of the value)"
+            else:
+                ok = "holds" if abs(change) > tol else "direction holds, within the seed spread"
+        rows.append((f"gamma_B = 0 at 4 gamma_0: {label}", paper, f"{a.text()} -> {b.text()}{shown}", ok))
+    # The paper: "in both metrics [the mean layer height and the surface roughness] the level of
+    # non-cohesive powders is not reached".
+    for key, label, worse in (("t_over_t0", "t / t0", lambda b, a0: b < a0), ("z_std", "std z_int", lambda b, a0: b > a0)):
+        a0, b4 = stat(base(0), key), stat(pick(runs, "blade-no-adhesion", 4), key)
+        rows.append((f"gamma_B = 0 at 4 gamma_0: the gamma 0 level of {label} not reached", "not reached",
+                     f"{b4.text()} vs {a0.text()}", "-" if not (a0.n and b4.n) else ("holds" if worse(b4.mean, a0.mean) else "does not hold")))
     sub = lambda g, gw, mw: pick(runs, f"substrate-{'0' if g == 0 else ('4g0' if g == 4 else ('g0' if g == 1 else '0.25g0'))}",  # noqa: E731
                                  g, substrate__surface_energy=gw * g * GAMMA0, substrate__friction=mw)
     s = stat(sub(4, 0, 0.4), "phi")
