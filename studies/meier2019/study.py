@@ -95,6 +95,15 @@ SWEEPS = [
     # ours is 1.5 layer volumes. 2.5 takes a deeper reservoir to hold it (63,000 at full width).
     ("dose-2.5-layers", 3, {"process.dose_layers": 2.5, "powder.particles": 63000},
      [("contact.surface_energy", gammas(GAMMAS[2:]))]),
+    # The blade's thickness, which the paper does not give (ours 0.2 mm): with gamma_B = 0 the 4 gamma_0
+    # layer rises from t/t0 0.64 to 0.80, where the paper saw "slightly", so blade adhesion takes far
+    # more out of our layer than out of the paper's; a particle held to the blade's underside is
+    # dragged along it for the blade's thickness. A 50 um blade at every gamma, two more seeds at
+    # 4 gamma_0, and one without blade adhesion (whose layer the thickness should then not move).
+    ("blade-thin", 3, {"blade.thickness": 5e-5}, [("contact.surface_energy", gammas(GAMMAS))]),
+    ("blade-thin-4g0", 3, {"blade.thickness": 5e-5, "contact.surface_energy": 4 * GAMMA0}, [("powder.seed", "2,3")]),
+    ("blade-thin-no-adhesion-4g0", 3, {"blade.thickness": 5e-5, "contact.surface_energy": 4 * GAMMA0, "blade.surface_energy": 0.0},
+     [("powder.seed", "1")]),
     # Sleeping (issue 16, lever 5; the recoating default since 2026-12-21, off in the study's base): the reference's seeds with it on, each run against its
     # twin in `reference` (same seed, 1 thread each beside one other study job): its cost in error
     # against the seed spread, and its gain in wall time (report.py: results/sleep.md).
@@ -116,12 +125,12 @@ BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled
 ARCHIVED = {"reference-21000"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
-AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {"rolling-viscous", "rolling-spring",
-                                                                                              "dose-2.5-layers"}
+AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
+    "rolling-viscous", "rolling-spring", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
 # The short half-width runs go before the two 63,000-particle reservoir-depth runs (~2 worker-hours each).
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0",
+             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0",
              "reservoir-depth", "settle-speed-4g0"]
 
 
