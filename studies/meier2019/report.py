@@ -687,7 +687,9 @@ def figures(runs, outdir):
         "layer-thickness": [("layer-thickness", f"t0 = {k} d_max,0", {"bed__nominal_thickness": k * D_MAX0}) for k in (1, 2)]
         + [ref, ("layer-thickness-4dmax", "t0 = 4 d_max,0 (28,000 particles)", {})],
         "blade-speed": [ref, ("blade-speed-10x", "10 V0", {"contact__friction": 0.4}), ("blade-speed-10x", "10 V0, 2 mu", {"contact__friction": 0.8})],
-        "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {})],
+        # Tier 3 beside the paper's pair: the blade's thickness, which the paper does not give (ours 0.2 mm).
+        "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {}), ("blade-thin", "50 um blade", {}),
+                           ("blade-thin-4g0", "50 um blade", {}), ("blade-thin-no-adhesion-4g0", "50 um blade, gamma_B = 0", {})],
     }
     made = []
     for name, lines in list(groups.items()) + [("substrate", None)]:
