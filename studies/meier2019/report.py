@@ -177,10 +177,15 @@ def stat(runs, key, index=None):
                  for r in runs])
 
 
+def tolerance(s, value):
+    """The table's "about" tolerance around value: max(2 seed std of s, 10 % of value)."""
+    return max(2 * s.sd if s.sd == s.sd else 0.0, 0.1 * abs(value))
+
+
 def about(s, paper):
     if not s.n:
         return "-"
-    tol = max(2 * s.sd if s.sd == s.sd else 0.0, 0.1 * abs(paper))
+    tol = tolerance(s, paper)
     return "holds" if abs(s.mean - paper) <= tol else f"differs by {s.mean - paper:+.3f}"
 
 
@@ -242,7 +247,7 @@ def thickness_rows(runs):
     for key, label, f in (("z", "(t - t0) / d_max,0", lambda n, v: v - n), ("z_std", "std z_int / d_max,0", lambda n, v: v)):
         ok = "-"
         if done(key, (2, 3, 4)):
-            at3 = {g: dict(series[key][g])[3].mean - (3 if key == "z" else 0) for g in gammas}
+            at3 = {g: f(3, dict(series[key][g])[3].mean) for g in gammas}
             across = abs(at3[4] - at3[0])
             spans = [max(f(n, b.mean) for n, b in series[key][g] if n > 1) - min(f(n, b.mean) for n, b in series[key][g] if n > 1)
                      for g in gammas]
@@ -353,7 +358,7 @@ def statements(runs):
         ok, shown = "-", ""
         if a.n and b.n:
             change = b.mean - a.mean
-            tol = max(2 * (a.sd if a.sd == a.sd else 0.0), 0.1 * abs(a.mean))
+            tol = tolerance(a, a.mean)
             shown = f": {change:+.3f}" + (f", {change / a.sd:+.1f} seed std" if a.sd == a.sd and a.sd > 0 else "")
             if want == 0:
                 ok = "holds" if abs(change) <= tol else "does not hold"
