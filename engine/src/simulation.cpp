@@ -185,6 +185,27 @@ void Simulation::Impl::evaluate_forces() {
     if (!tally.worst_is_wall) d.particle_ids.push_back(p.id[tally.worst_j]);
     d.message = "relative overlap " + fmt(tally.max_rel_overlap) + " exceeds the limit " +
                 fmt(opt.max_relative_overlap) + (tally.worst_is_wall ? " (particle-wall)" : " (particle-particle)");
+    // Where, and against what: a squeeze under a driven wall reads differently from a collision.
+    const Index i = tally.worst_i;
+    d.message += ": particle " + std::to_string(p.id[i]) + " (radius " + fmt(p.radius[i]) + " m) at (" + fmt(p.x[i][0]) +
+                 ", " + fmt(p.x[i][1]) + ", " + fmt(p.x[i][2]) + ") m";
+    if (tally.worst_is_wall && overlap_peak.wall >= 0) {
+      d.message += " against the wall '" + walls[static_cast<std::size_t>(overlap_peak.wall)].wall.name + "'";
+      // A driven wall presses on regardless of the force: a particle caught between it and another
+      // wall or jammed powder is squeezed, which no time step cures. The deepest contact of a
+      // squeeze may be the static side, so every wall the particle touches is asked.
+      std::string driven;
+      for (const auto& w : walls)
+        if (w.wall.velocity.squaredNorm() > 0 && detail::closest_point(w.wall.shape, p.x[i]).dist < p.radius[i])
+          driven = w.wall.name;
+      if (!driven.empty()) {
+        if (driven != walls[static_cast<std::size_t>(overlap_peak.wall)].wall.name) d.message += ", pressed by '" + driven + "'";
+        d.hint = "the wall '" + driven + "' is driven: a particle caught between it and another wall or jammed powder " +
+                 "(a gap narrower than its diameter) is squeezed, not unstable; if that is expected, raise " +
+                 "numerics.max_relative_overlap (at most 10), otherwise widen the gap or slow the wall";
+      }
+    } else if (!tally.worst_is_wall)
+      d.message += " and particle " + std::to_string(p.id[tally.worst_j]);
     fail(std::move(d));
   }
 }

@@ -129,9 +129,12 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
     "rolling-viscous", "rolling-spring", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
 # The short half-width runs go before the two 63,000-particle reservoir-depth runs (~2 worker-hours each).
+# The rolling sweeps go early: the issue chooses the rolling default from them, and a new default
+# would re-run the rest.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "substrate-g0", "substrate-0.25g0", "substrate-0",
-             "reservoir-depth", "settle-speed-4g0"]
+             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous", "rolling-spring",
+             "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
+             "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
 
 
 def flatten(j, prefix, out):

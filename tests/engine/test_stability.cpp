@@ -71,6 +71,34 @@ TEST(Stability, RunawayOverlapNamesThePair) {
   }
 }
 
+TEST(Stability, SqueezeUnderADrivenWallNamesTheParticleAndTheWall) {
+  // A 10 um sphere on a floor, a block driven down on it at 10 mm/s: the gap closes below its
+  // diameter, the block presses on whatever the force, and the overlap passes any limit.
+  Scene s = empty_scene();
+  s.walls.push_back(Wall{"floor", Box{Vec3(-1e-4, -1e-4, -1e-4), Vec3(1e-4, 1e-4, 0)}, Vec3::Zero(), 0});
+  s.walls.push_back(Wall{"press", Box{Vec3(-1e-4, -1e-4, 21e-6), Vec3(1e-4, 1e-4, 1e-4)}, Vec3(0, 0, -0.01), 0});
+  s.particles = {sphere(7, Vec3(0, 0, 10e-6), 10e-6)};
+  SimulationOptions o;
+  o.max_relative_overlap = 0.5;
+  Simulation sim(s, o);
+  try {
+    sim.run(static_cast<std::uint64_t>(0.003 / sim.time_step()));  // the press travels 30 um
+    FAIL() << "expected UnstableRun";
+  } catch (const UnstableRun& e) {
+    const Diagnosis& d = e.diagnosis();
+    EXPECT_EQ(d.check, "overlap");
+    EXPECT_EQ(d.particle_ids, (std::vector<std::uint64_t>{7}));
+    EXPECT_NE(d.message.find("particle 7 (radius 1e-05 m)"), std::string::npos) << d.message;
+    // The deepest contact may be either side of the squeeze; the driven one is named either way.
+    EXPECT_NE(d.message.find("'press'"), std::string::npos) << d.message;
+    EXPECT_NE(d.hint.find("driven"), std::string::npos) << d.hint;
+    EXPECT_NE(d.hint.find("numerics.max_relative_overlap"), std::string::npos) << d.hint;
+    // Quasi-static (the press moves 0.2 um per contact response time): floor and press share the
+    // squeeze, so 0.5 R = 5 um each is reached when the gap is 10 um, after 11 um of travel.
+    EXPECT_NEAR(d.time, 11e-6 / 0.01, 0.05 * 1.1e-3);
+  }
+}
+
 TEST(Stability, EnergyCreationTripsKineticEnergyGuard) {
   // Overlap guard off: only the kinetic-energy check can stop this unsafe run.
   SimulationOptions o;

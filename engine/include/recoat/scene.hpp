@@ -126,11 +126,13 @@ struct SimulationOptions {
   // exceeds max_relative_overlap, on any NaN/Inf, or when the kinetic energy exceeds
   // kinetic_energy_factor times the energy that could have been supplied (initial energy +
   // gravity potential available in the domain + wall work + adhesive energy released).
-  // The overlap default is 1.0 (the smaller sphere's centre reaches the other's surface), not
-  // 0.10: with the paper's soft contacts (k_N = 0.05 N/m) free-fall settling of ten layers peaks
-  // at 16-20 % and particles jammed under a rigid blade at 10 mm/s at 46 %, without instability;
-  // a numerical runaway passes any such limit within a few steps and creates energy.
-  double max_relative_overlap = 1.0;
+  // The overlap default is 1.5 (the smaller sphere's centre half a radius past the other's
+  // surface), not 0.10: with the paper's soft contacts (k_N = 0.05 N/m) free-fall settling of ten
+  // layers peaks at 16-20 %, a particle jammed under the rigid blade at 10 mm/s at 46 %, and at
+  // 100 mm/s with mu = 0.8 (gamma_0, a half-width paper bed) at 104 %, squeezed between the
+  // blade's underside and the top of the reservoir's wall, then let go, without instability; a
+  // numerical runaway passes any such limit within a few steps and creates energy.
+  double max_relative_overlap = 1.5;
   double kinetic_energy_factor = 2.0;
   std::uint64_t energy_check_interval = 50;  // steps between kinetic-energy guard checks
   double rest_speed = 1e-4;  // [m/s] a particle slower than this counts as at rest
