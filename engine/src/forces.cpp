@@ -26,16 +26,19 @@ inline void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool w
 // the range (from spill_begin) or the band below it (from low_begin); null when there is none.
 struct SpillBands {
   Vec3 *f_high = nullptr, *t_high = nullptr;
+  double* d_high = nullptr;  // viscous rolling's damping sums (ForceField::rolling_damp)
   std::size_t spill_begin = 0;
   Vec3 *f_low = nullptr, *t_low = nullptr;
+  double* d_low = nullptr;
   std::size_t low_begin = 0;
 };
 
 // Particle-particle forces for storage indices [i0, i1). Forces on i accumulate locally; those
-// on j go to f/t if i0 <= j < spill_begin, else to the spill bands.
+// on j go to f/t (and dmp, the viscous rolling law's damping sums) if i0 <= j < spill_begin,
+// else to the spill bands.
 template <bool T, RollingLaw R, bool A>
 void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list, const PeriodicBox& box,
-                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, const SpillBands& bands,
+                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, double* dmp, const SpillBands& bands,
                  ForceTally& out) {
   ForceTally tally;  // local: threads' tallies must not share cache lines in the hot loop
   const Vec3* x = p.x.data();
@@ -50,6 +53,8 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
   Vec3* const ts = bands.t_high ? bands.t_high - spill_begin : nullptr;
   Vec3* const fl = bands.f_low ? bands.f_low - low_begin : nullptr;  // fl[j] valid for low_begin <= j < i0
   Vec3* const tl = bands.t_low ? bands.t_low - low_begin : nullptr;
+  double* const ds = bands.d_high ? bands.d_high - spill_begin : nullptr;
+  double* const dl = bands.d_low ? bands.d_low - low_begin : nullptr;
   for (std::size_t i = i0; i < i1; ++i) {
     const Vec3 xi = x[i];
     const double ri = radius[i];
@@ -98,6 +103,9 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
           const Vec3 m = viscous_rolling_moment(law.rolling, n, w[i] - w[j], fn_pos, list.r_eff[k]);
           ti += m;
           *tj -= m;
+          const double c = viscous_rolling_damping(law.rolling, fn_pos, list.r_eff[k]);
+          dmp[i] += c;
+          *(j < spill_begin ? (j >= i0 ? dmp : dl) + j : ds + j) += c;
         }
         if constexpr (R == RollingLaw::spring) {
           const double r_roll = arm_i * arm_j / (sum_r + g);
@@ -123,7 +131,7 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
 // so forces go straight into p.f / p.t.
 template <bool T, RollingLaw R, bool A, class Shape>
 void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const Wall& wall, const Shape& shape,
-                 double dt, std::size_t k0, std::size_t k1, Vec3& wall_force_out, ForceTally& out) {
+                 double dt, std::size_t k0, std::size_t k1, double* dmp, Vec3& wall_force_out, ForceTally& out) {
   ForceTally tally;
   Vec3 wall_force = Vec3::Zero();
   ContactHistory& h = list.history;
@@ -159,7 +167,10 @@ void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const
         fi += ft;
         ti += arm * n.cross(ft);
       }
-      if constexpr (R == RollingLaw::viscous) ti += viscous_rolling_moment(law.rolling, n, p.w[i], fn_pos, ri);
+      if constexpr (R == RollingLaw::viscous) {
+        ti += viscous_rolling_moment(law.rolling, n, p.w[i], fn_pos, ri);
+        dmp[i] += viscous_rolling_damping(law.rolling, fn_pos, ri);
+      }
       if constexpr (R == RollingLaw::spring)
         ti += spring_rolling_moment(law.rolling, {&h.xi_r[k], &h.stick_r[k]}, n, p.w[i], fn_pos, arm, damp, dt);
       if constexpr (kHasHistory<T, R>) h.touching[k] = 1;
@@ -177,6 +188,13 @@ void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const
 inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid / nt; }
 
 }  // namespace
+
+void implicit_rolling_damping(ParticleStore& p, const std::vector<double>& damping, double dt, int threads) {
+  const std::size_t n = p.size();
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i)
+    if (damping[i] > 0.0) p.t[i] *= 1.0 / (1.0 + dt * damping[i] * p.inv_inertia[i]);
+}
 
 void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,
                          const std::vector<std::uint8_t>* asleep) {
@@ -211,9 +229,11 @@ void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wal
   }
   f_spill.resize(nt);
   t_spill.resize(nt);
+  d_spill.resize(nt);
   low_begin.assign(nt, 0);
   f_low.resize(nt);
   t_low.resize(nt);
+  d_low.resize(nt);
   for (int t = 0; t < nt; ++t) {
     std::size_t end = first[t + 1], low = first[t], low_end = 0;
     for (std::size_t k = pairs.start[first[t]]; k < pairs.start[first[t + 1]]; ++k) {
@@ -225,9 +245,11 @@ void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wal
     spill_end[t] = end;
     f_spill[t].assign(end - first[t + 1], Vec3::Zero());
     t_spill[t].assign(end - first[t + 1], Vec3::Zero());
+    d_spill[t].assign(end - first[t + 1], 0.0);
     low_begin[t] = low;
     f_low[t].assign(low_end - low, Vec3::Zero());
     t_low[t].assign(low_end - low, Vec3::Zero());
+    d_low[t].assign(low_end - low, 0.0);
   }
 }
 
@@ -241,6 +263,10 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
   auto& tallies = tallies_;
   auto& wall_force = wall_force_;
   int used = 1;
+  bool viscous = pair_law.rolling_law == RollingLaw::viscous;
+  for (const auto& wl : wall_laws) viscous = viscous || wl.rolling_law == RollingLaw::viscous;
+  if (viscous) rolling_damp.assign(n, 0.0);
+  double* const dmp = viscous ? rolling_damp.data() : nullptr;
 
 #pragma omp parallel num_threads(threads)
   {
@@ -251,13 +277,17 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       const std::size_t i0 = first[tid], i1 = first[tid + 1];
       for (auto* buf : {&f_spill[tid], &t_spill[tid], &f_low[tid], &t_low[tid]})
         std::fill(buf->begin(), buf->end(), Vec3::Zero());
+      if (viscous)
+        for (auto* buf : {&d_spill[tid], &d_low[tid]}) std::fill(buf->begin(), buf->end(), 0.0);
       SpillBands bands;
       if (!f_spill[tid].empty()) bands.f_high = f_spill[tid].data(), bands.t_high = t_spill[tid].data();
       if (!f_low[tid].empty()) bands.f_low = f_low[tid].data(), bands.t_low = t_low[tid].data();
+      if (viscous && !d_spill[tid].empty()) bands.d_high = d_spill[tid].data();
+      if (viscous && !d_low[tid].empty()) bands.d_low = d_low[tid].data();
       bands.spill_begin = i1;
       bands.low_begin = low_begin[tid];
       dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
-        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), bands, tally);
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), dmp, bands, tally);
       });
 #pragma omp barrier
       // Add the other threads' bands that reach into this range, in thread order: the band
@@ -273,6 +303,10 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
           p.f[i] += fb[i - from];
           p.t[i] += tb[i - from];
         }
+        if (viscous) {
+          const auto& db = earlier ? d_spill[s] : d_low[s];
+          for (std::size_t i = b; i < e; ++i) dmp[i] += db[i - from];
+        }
       }
     } else if (tid == 0) {  // the runtime gave fewer threads than planned: run serially
       std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
@@ -280,7 +314,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
         SpillBands none;
         none.spill_begin = n;
-        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), none, tally);
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), dmp, none, tally);
       });
     }
     // Wall lists are in storage order: each thread takes the entries of the particles it owns,
@@ -299,7 +333,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       std::visit(
           [&](const auto& shape) {
             dispatch(wall_laws[w], [&]<bool T, RollingLaw R, bool A>() {
-              wall_kernel<T, R, A>(wall_laws[w], p, wall_lists[w], walls[w].wall, shape, dt, k0, k1,
+              wall_kernel<T, R, A>(wall_laws[w], p, wall_lists[w], walls[w].wall, shape, dt, k0, k1, dmp,
                                    wall_force[tid][w], tally);
             });
           },
@@ -309,6 +343,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       }
     }
   }
+  if (viscous) implicit_rolling_damping(p, rolling_damp, dt, threads);
   ForceTally total;
   for (std::size_t w = 0; w < walls.size(); ++w) walls[w].force.setZero();
   for (int t = 0; t < used; ++t) {

@@ -15,6 +15,7 @@ struct ContactForces {
   Vec3 force = Vec3::Zero();
   Vec3 n_cross_ft = Vec3::Zero();
   Vec3 rolling_moment = Vec3::Zero();
+  double rolling_damping = 0.0;  // the viscous law's eta_R F_N R_eff, on both bodies
 };
 
 void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool wall) {
@@ -47,7 +48,10 @@ static bool contact_forces(const ResolvedLaw& law, Vec3& xi_t, std::uint8_t& sti
     out.force += ft;
     out.n_cross_ft = n.cross(ft);
   }
-  if (law.rolling_law == RollingLaw::viscous) out.rolling_moment = viscous_rolling_moment(law.rolling, n, dw, fn_rep, r_eff);
+  if (law.rolling_law == RollingLaw::viscous) {
+    out.rolling_moment = viscous_rolling_moment(law.rolling, n, dw, fn_rep, r_eff);
+    out.rolling_damping = viscous_rolling_damping(law.rolling, fn_rep, r_eff);
+  }
   if (law.rolling_law == RollingLaw::spring)
     out.rolling_moment = spring_rolling_moment(law.rolling, {&xi_r, &stick_r}, n, dw, fn_rep, r_roll, damp, dt);
   return true;
@@ -59,6 +63,7 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
   std::vector<Index> by_id(n);
   std::iota(by_id.begin(), by_id.end(), Index{0});
   std::sort(by_id.begin(), by_id.end(), [&](Index a, Index b) { return p.id[a] < p.id[b]; });
+  std::vector<double> damping(n, 0.0);
 
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a + 1; b < n; ++b) {
@@ -85,6 +90,8 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
       p.f[j] -= c.force;
       p.t[i] += arm_i * c.n_cross_ft + c.rolling_moment;
       p.t[j] += arm_j * c.n_cross_ft - c.rolling_moment;
+      damping[i] += c.rolling_damping;
+      damping[j] += c.rolling_damping;
     }
 
   for (std::size_t w = 0; w < walls.size(); ++w) {
@@ -105,9 +112,11 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
       }
       p.f[i] += c.force;
       p.t[i] += arm * c.n_cross_ft + c.rolling_moment;
+      damping[i] += c.rolling_damping;
       walls[w].force -= c.force;
     }
   }
+  implicit_rolling_damping(p, damping, dt, 1);
   return tally;
 }
 

@@ -110,6 +110,29 @@ TEST(Rolling, ViscousLawDecaysAtPredictedRate) {
   EXPECT_NEAR(measured, rate, 0.01 * rate);
 }
 
+// eta_R = 1 s on a resting 17 um sphere: dt D / I = dt eta g / (0.4 R) = 12 at the default step,
+// where an explicit kick would multiply the spin by 1 - 12 each step. The implicit treatment
+// (forces.hpp) only takes energy out: the kinetic energy never rises and the sphere stops.
+TEST(Rolling, UnderResolvedViscousLawOnlyDissipates) {
+  RollingModel rolling;
+  rolling.law = RollingLaw::viscous;
+  rolling.viscous_coefficient = 1.0;
+  Roller r = make_roller(rolling, 0.01, true, SlipHistory::skip_after_slip, 1.0);
+  const double dt = r.sim.time_step(), g_over = kG / (0.4 * kR);
+  EXPECT_GT(dt * rolling.viscous_coefficient * g_over, 10.0);
+  auto kinetic = [&] { const Diagnostics d = r.sim.diagnostics(); return d.kinetic_translational + d.kinetic_rotational; };
+  const double e0 = kinetic();
+  double last = e0;
+  for (int k = 0; k < 200; ++k) {
+    r.sim.step();
+    const double e = kinetic();
+    ASSERT_LE(e, last * (1 + 1e-9) + 1e-30) << "step " << k;
+    last = e;
+  }
+  r.sim.run(static_cast<std::uint64_t>(2e-3 / dt));
+  EXPECT_LT(kinetic(), 1e-6 * e0);
+}
+
 TEST(Rolling, SpringLawDeceleratesAtConstantPlasticRate) {
   const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
   RollingModel rolling;

@@ -99,6 +99,47 @@ TEST(Stability, SqueezeUnderADrivenWallNamesTheParticleAndTheWall) {
   }
 }
 
+// A heap settling with eta_R = 0.05 s (dt D / I far above 1 in every loaded contact) runs
+// cleanly: the implicit rolling damping (forces.hpp) is stable where the explicit moment spun
+// particles up. From the settled heap the fast path on two threads is held to the reference
+// for 100 steps (longer runs part by round-off amplified through the heap's contacts).
+TEST(Stability, StronglyDampedViscousRollingSettlesCleanly) {
+  Scene s = dense_heap();
+  s.interactions[0].rolling.law = RollingLaw::viscous;
+  s.interactions[0].rolling.viscous_coefficient = 0.05;
+  SimulationOptions two;
+  two.threads = 2;
+  Simulation settle(s, two);
+  EXPECT_NO_THROW(settle.run(6000));
+  const Diagnostics d = settle.diagnostics();
+  EXPECT_GT(d.dissipated_work, 0.0);
+  EXPECT_GT(d.contacts_particle, 100u);  // a heap, not a gas
+  const ParticleSnapshot heap = settle.snapshot();
+  s.particles.clear();
+  double w_max = 0.0;
+  for (std::size_t k = 0; k < heap.size(); ++k) {
+    Particle q = sphere(heap.id[k], heap.position[k], heap.radius[k], heap.velocity[k]);
+    q.angular_velocity = heap.angular_velocity[k];
+    w_max = std::max(w_max, q.angular_velocity.norm());
+    s.particles.push_back(q);
+  }
+  SimulationOptions ref;
+  ref.threads = 1;
+  ref.force_path = ForcePath::reference;
+  Simulation fast(s, two), slow(s, ref);
+  fast.run(100);
+  slow.run(100);
+  const auto a = fast.snapshot(), b = slow.snapshot();
+  double dx = 0.0, dw = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const std::size_t m = b.index_of(a.id[k]);
+    dx = std::max(dx, (a.position[k] - b.position[m]).norm());
+    dw = std::max(dw, (a.angular_velocity[k] - b.angular_velocity[m]).norm());
+  }
+  EXPECT_LT(dx, 1e-14);
+  EXPECT_LT(dw, 1e-9 * std::max(w_max, 1.0));
+}
+
 TEST(Stability, EnergyCreationTripsKineticEnergyGuard) {
   // Overlap guard off: only the kinetic-energy check can stop this unsafe run.
   SimulationOptions o;

@@ -20,6 +20,12 @@ struct RollingParams {
   return -p.eta * fn_rep * r_eff * perp;
 }
 
+// The damping coefficient of that moment, eta_R |F_N,rep| R_eff [N m s] (forces.hpp: the spin
+// kick treats it implicitly).
+[[gnu::always_inline]] inline double viscous_rolling_damping(const RollingParams& p, double fn_rep, double r_eff) {
+  return p.eta * fn_rep * r_eff;
+}
+
 // [5b] Spring with history on the rolling velocity v_R = r_roll (w_j - w_i) x n, force capped at
 // mu_R F_N,rep, moment M_i = r_roll (F_R x n); M_j = -M_i.
 [[gnu::always_inline]] inline Vec3 spring_rolling_moment(const RollingParams& p, SpringState s, const Vec3& n, const Vec3& dw,
