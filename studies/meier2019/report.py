@@ -393,15 +393,20 @@ def statements(runs):
     a, b = stat(sub(4, 0.5, 0.4), "phi"), stat(sub(4, 0.5, 0.8), "phi")
     rows.append(("mu_W doubled at gamma_W = gamma/2 negligible (<Phi_t>, 4 gamma_0)", "negligible", f"{a.text()} vs {b.text()}",
                  "-" if not (a.n and b.n) else ("holds" if abs(a.mean - b.mean) <= 0.1 * a.mean else "does not hold")))
-    spans = []
+    # The range over the whole grid, gamma_W = gamma (gamma_B = 0) included; a gamma counts once
+    # all seven settings are in, and one still running is shown with how many are.
+    spans, partial = [], []
     for g in (0.25, 1, 4):
         vals = [stat(sub(g, gw, mw), "phi") for gw in (0.5, 0.25, 0) for mw in (0.4, 0.8)]
-        vals = [v.mean for v in vals if v.n]
-        if vals:
+        vals = [v.mean for v in vals + [stat(pick(runs, "blade-no-adhesion", g), "phi")] if v.n]
+        if len(vals) == 7:
             spans.append((g, max(vals) - min(vals)))
-    rows.append(("low gamma much less sensitive to gamma_W (range of <Phi_t> over gamma_W, mu_W)", "smaller at low gamma",
-                 ", ".join(f"{g:g}: {d:.3f}" for g, d in spans) or "not run yet",
-                 "-" if len(spans) < 3 else ("holds" if spans[0][1] < spans[-1][1] else "does not hold")))
+        elif vals:
+            partial.append(f"{g:g}: {len(vals)} of 7 in")
+    rows.append(("low gamma much less sensitive to gamma_W (range of <Phi_t> over gamma_W = gamma, gamma/2, gamma/4, 0 "
+                 "and mu_W = mu, 2 mu)", "smaller at low gamma",
+                 ", ".join([f"{g:g}: {d:.3f}" for g, d in spans] + partial) or "not run yet",
+                 "-" if len(spans) < 3 else ("holds" if spans[0][1] < spans[-1][1] and spans[1][1] < spans[-1][1] else "does not hold")))
     for sweep, label in (("friction-1.5x", "mu x 1.5"), ("restitution-1.5x", "c_COR x 1.5"), ("stiffness-4x", "k_N x 4")):
         diffs = []
         for g in (0, 0.25, 1):

@@ -79,12 +79,13 @@ SWEEPS = [
     # The bulk packing the paper compares with Yang (2000): a settled bed ~1 mm deep, read in its middle half.
     ("bulk-packing", 2, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")], DEEP_BED),
     # Rolling resistance, unknown in the paper (docs/model.md 14.1): the viscous law over 4C's range of
-    # eta_R (2e-4 to 6e-4 s) and the spring law over mu_R 0.05-0.2, on gamma_0 and 4 gamma_0, for every
-    # surface; at half width, against `reference-half-width`.
+    # eta_R (2e-4 to 6e-4 s) and the spring law over mu_R 0.05-0.2, on gamma 0, gamma_0 and 4 gamma_0
+    # (gamma 0 since 2026-12-22: a default is chosen from these, and gamma 0 is where Tier 1 fits
+    # the paper best), for every surface; at half width, against `reference-half-width`.
     ("rolling-viscous", 3, {"contact.rolling.law": "viscous"},
-     [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
+     [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[:1] + GAMMAS[2:]))]),
     ("rolling-spring", 3, {"contact.rolling.law": "spring"},
-     [("contact.rolling.friction", "0.05,0.1,0.2"), ("contact.surface_energy", gammas(GAMMAS[2:]))]),
+     [("contact.rolling.friction", "0.05,0.1,0.2"), ("contact.surface_energy", gammas(GAMMAS[:1] + GAMMAS[2:]))]),
     # The reservoir's depth (studies/meier2019/README.md): 21,000 particles hold 60 % of the automatic
     # dose; RESERVOIR_PARTICLES (42,000) hold 120 % at gamma 0. 63,000 checks that the layer no longer
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
