@@ -347,6 +347,25 @@ def statements(runs):
     have = [(g, s.mean) for g, s in phis if s.n]
     rows.append(("<Phi_t> falls with gamma at 10 V0", "falls", ", ".join(f"{g:g}: {v:.3f}" for g, v in have) or "not run yet",
                  "-" if len(have) < 4 else ("holds" if all(x[1] > y[1] for x, y in zip(have, have[1:])) else "does not hold")))
+    # The section's other statements on the height at 10 V0 (added once the sweep was in): it rises
+    # from gamma 0 to gamma_0 (the paper: for V_B >= 5 V0), falls again to 4 gamma_0, and doubling
+    # mu raises it "slightly", read as the gamma_B = 0 rows read it (a size within the tolerance).
+    t10 = {g: stat(fast(g), "t_over_t0") for g in (0, 1, 4)}
+    for label, lo, hi in (("rises from gamma 0 to gamma_0", 0, 1), ("falls again from gamma_0 to 4 gamma_0", 4, 1)):
+        a, b = t10[lo], t10[hi]
+        rows.append((f"10 V0: t / t0 {label}", "rises" if lo == 0 else "falls", f"{'gamma 0' if lo == 0 else '4 gamma_0'}: {a.text()} vs gamma_0: {b.text()}",
+                     "-" if not (a.n and b.n) else ("holds" if b.mean > a.mean else "does not hold")))
+    rises = []
+    for g in (0, 0.25, 1, 4):
+        a, b = stat(fast(g), "t_over_t0"), stat(pick(runs, "blade-speed-10x", g, contact__friction=0.8), "t_over_t0")
+        if a.n and b.n:
+            rises.append((g, b.mean - a.mean, b.mean - a.mean <= tolerance(a, a.mean)))
+    verdict = "-"
+    if len(rises) == 4:
+        verdict = ("does not hold" if any(d <= 0 for _, d, _ in rises) else "holds" if all(ok for *_, ok in rises) else
+                   "direction holds, size does not at " + ", ".join(f"{g:g}" for g, _, ok in rises if not ok))
+    rows.append(("10 V0, mu doubled: t / t0 slightly up, every gamma", "slightly up",
+                 ", ".join(f"{g:g}: {d:+.3f}" for g, d, _ in rises) or "not run yet", verdict))
     # "Slightly" and "noticeably" are sizes as well as signs, read with the table's "about" tolerance,
     # max(2 seed std, 10 % of the reference value): a slight change stays within it, a noticeable one
     # leaves it; "about unchanged" is no change beyond it. The change is printed in seed std too.
