@@ -26,7 +26,7 @@ inline void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool w
 // the range (from spill_begin) or the band below it (from low_begin); null when there is none.
 struct SpillBands {
   Vec3 *f_high = nullptr, *t_high = nullptr;
-  double* d_high = nullptr;  // viscous rolling's damping sums (ForceField::rolling_damp)
+  double* d_high = nullptr;  // the viscous rolling law's damping sums (ViscousRollingScratch)
   std::size_t spill_begin = 0;
   Vec3 *f_low = nullptr, *t_low = nullptr;
   double* d_low = nullptr;
@@ -35,11 +35,12 @@ struct SpillBands {
 
 // Particle-particle forces for storage indices [i0, i1). Forces on i accumulate locally; those
 // on j go to f/t (and dmp, the viscous rolling law's damping sums) if i0 <= j < spill_begin,
-// else to the spill bands.
+// else to the spill bands. The viscous law's moments come later (viscous_rolling_moments): here
+// each contact's coefficient and normal go to pc/pn.
 template <bool T, RollingLaw R, bool A>
 void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list, const PeriodicBox& box,
-                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, double* dmp, const SpillBands& bands,
-                 ForceTally& out) {
+                 double dt, std::size_t i0, std::size_t i1, Vec3* f, Vec3* tq, double* dmp, double* pc, Vec3* pn,
+                 const SpillBands& bands, ForceTally& out) {
   ForceTally tally;  // local: threads' tallies must not share cache lines in the hot loop
   const Vec3* x = p.x.data();
   const Vec3* v = p.v.data();
@@ -100,10 +101,9 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
           *tj += arm_j * nxf;
         }
         if constexpr (R == RollingLaw::viscous) {
-          const Vec3 m = viscous_rolling_moment(law.rolling, n, w[i] - w[j], fn_pos, list.r_eff[k]);
-          ti += m;
-          *tj -= m;
           const double c = viscous_rolling_damping(law.rolling, fn_pos, list.r_eff[k]);
+          pc[k] = c;
+          pn[k] = n;
           dmp[i] += c;
           *(j < spill_begin ? (j >= i0 ? dmp : dl) + j : ds + j) += c;
         }
@@ -131,7 +131,8 @@ void pair_kernel(const ResolvedLaw& law, const ParticleStore& p, PairList& list,
 // so forces go straight into p.f / p.t.
 template <bool T, RollingLaw R, bool A, class Shape>
 void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const Wall& wall, const Shape& shape,
-                 double dt, std::size_t k0, std::size_t k1, double* dmp, Vec3& wall_force_out, ForceTally& out) {
+                 double dt, std::size_t k0, std::size_t k1, double* dmp, double* wc, Vec3* wn, Vec3& wall_force_out,
+                 ForceTally& out) {
   ForceTally tally;
   Vec3 wall_force = Vec3::Zero();
   ContactHistory& h = list.history;
@@ -168,8 +169,10 @@ void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const
         ti += arm * n.cross(ft);
       }
       if constexpr (R == RollingLaw::viscous) {
-        ti += viscous_rolling_moment(law.rolling, n, p.w[i], fn_pos, ri);
-        dmp[i] += viscous_rolling_damping(law.rolling, fn_pos, ri);
+        const double c = viscous_rolling_damping(law.rolling, fn_pos, ri);
+        wc[k] = c;
+        wn[k] = n;
+        dmp[i] += c;
       }
       if constexpr (R == RollingLaw::spring)
         ti += spring_rolling_moment(law.rolling, {&h.xi_r[k], &h.stick_r[k]}, n, p.w[i], fn_pos, arm, damp, dt);
@@ -189,12 +192,40 @@ inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid 
 
 }  // namespace
 
-void implicit_rolling_damping(ParticleStore& p, const std::vector<double>& damping, double dt, int threads) {
+namespace {
+
+// The viscous rolling law's second pass (forces.hpp): every stored contact's moment, with its
+// coefficient reduced by both bodies' damping rates. Serial, in list order: each pair writes two
+// particles, and the pass is short next to the kernels.
+void viscous_rolling_moments(ParticleStore& p, const PairList& pairs, const std::vector<WallList>& wall_lists,
+                             const ViscousRollingScratch& s, double dt) {
   const std::size_t n = p.size();
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (std::size_t i = 0; i < n; ++i)
-    if (damping[i] > 0.0) p.t[i] *= 1.0 / (1.0 + dt * damping[i] * p.inv_inertia[i]);
+  const double* d = s.damping_sum.data();
+  const double* inv_i = p.inv_inertia.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double rate_i = d[i] * inv_i[i];
+    for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
+      if (s.pair_c[k] == 0.0) continue;
+      const Index j = pairs.j[k];
+      const double c = stable_rolling_damping(s.pair_c[k], dt, rate_i, d[j] * inv_i[j]);
+      const Vec3 m = viscous_rolling_moment(c, s.pair_n[k], p.w[i] - p.w[j]);
+      p.t[i] += m;
+      p.t[j] -= m;
+    }
+  }
+  for (std::size_t w = 0; w < wall_lists.size(); ++w) {
+    if (s.wall_c[w].empty()) continue;
+    const auto& list = wall_lists[w].particle;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      if (s.wall_c[w][k] == 0.0) continue;
+      const Index i = list[k];
+      const double c = stable_rolling_damping(s.wall_c[w][k], dt, d[i] * inv_i[i], 0.0);
+      p.t[i] += viscous_rolling_moment(c, s.wall_n[w][k], p.w[i]);
+    }
+  }
 }
+
+}  // namespace
 
 void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,
                          const std::vector<std::uint8_t>* asleep) {
@@ -265,8 +296,24 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
   int used = 1;
   bool viscous = pair_law.rolling_law == RollingLaw::viscous;
   for (const auto& wl : wall_laws) viscous = viscous || wl.rolling_law == RollingLaw::viscous;
-  if (viscous) rolling_damp.assign(n, 0.0);
-  double* const dmp = viscous ? rolling_damp.data() : nullptr;
+  ViscousRollingScratch& vs = viscous_rolling;
+  double* dmp = nullptr;
+  if (viscous) {
+    vs.damping_sum.assign(n, 0.0);
+    const bool pair_viscous = pair_law.rolling_law == RollingLaw::viscous;
+    vs.pair_c.assign(pair_viscous ? pairs.j.size() : 0, 0.0);
+    vs.pair_n.resize(vs.pair_c.size());
+    vs.wall_c.resize(walls.size());
+    vs.wall_n.resize(walls.size());
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const bool on = wall_laws[w].rolling_law == RollingLaw::viscous;
+      vs.wall_c[w].assign(on ? wall_lists[w].size() : 0, 0.0);
+      vs.wall_n[w].resize(vs.wall_c[w].size());
+    }
+    dmp = vs.damping_sum.data();
+  }
+  double* const pc = viscous ? vs.pair_c.data() : nullptr;
+  Vec3* const pn = viscous ? vs.pair_n.data() : nullptr;
 
 #pragma omp parallel num_threads(threads)
   {
@@ -287,7 +334,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       bands.spill_begin = i1;
       bands.low_begin = low_begin[tid];
       dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
-        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), dmp, bands, tally);
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, i0, i1, p.f.data(), p.t.data(), dmp, pc, pn, bands, tally);
       });
 #pragma omp barrier
       // Add the other threads' bands that reach into this range, in thread order: the band
@@ -314,7 +361,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       dispatch(pair_law, [&]<bool T, RollingLaw R, bool A>() {
         SpillBands none;
         none.spill_begin = n;
-        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), dmp, none, tally);
+        pair_kernel<T, R, A>(pair_law, p, pairs, *box, dt, 0, n, p.f.data(), p.t.data(), dmp, pc, pn, none, tally);
       });
     }
     // Wall lists are in storage order: each thread takes the entries of the particles it owns,
@@ -334,6 +381,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
           [&](const auto& shape) {
             dispatch(wall_laws[w], [&]<bool T, RollingLaw R, bool A>() {
               wall_kernel<T, R, A>(wall_laws[w], p, wall_lists[w], walls[w].wall, shape, dt, k0, k1, dmp,
+                                   viscous ? vs.wall_c[w].data() : nullptr, viscous ? vs.wall_n[w].data() : nullptr,
                                    wall_force[tid][w], tally);
             });
           },
@@ -343,7 +391,7 @@ ForceTally ForceField::compute(ParticleStore& p, PairList& pairs, std::vector<Wa
       }
     }
   }
-  if (viscous) implicit_rolling_damping(p, rolling_damp, dt, threads);
+  if (viscous) viscous_rolling_moments(p, pairs, wall_lists, vs, dt);
   ForceTally total;
   for (std::size_t w = 0; w < walls.size(); ++w) walls[w].force.setZero();
   for (int t = 0; t < used; ++t) {

@@ -41,15 +41,23 @@ struct ForceTally {
   }
 };
 
-// The viscous rolling law damps spin at the rate D_i / I_i (D_i: the sum of eta_R F_N R_eff over
-// particle i's contacts), which an explicit kick only follows while dt D_i / I_i stays below ~1:
-// at eta_R = 2e-4 s a small particle under the blade's load passes that and spins up (the
-// study's rolling runs stopped on the energy guard). The torque is therefore divided by
-// 1 + dt D_i / I_i, the linearly implicit (backward Euler) treatment of the damping's diagonal:
-// unconditionally stable, the explicit law to first order in dt D_i / I_i where that is small.
-// Forces, hence linear momentum, are untouched; the equal and opposite rolling moments of two
-// bodies of unequal D / I are scaled differently, so angular momentum holds to that order.
-void implicit_rolling_damping(ParticleStore& p, const std::vector<double>& damping, double dt, int threads);
+// The viscous rolling law damps spin at the rate D_i / I_i (D_i: the sum over particle i's
+// contacts of their coefficients c = eta_R F_N R_eff), which an explicit kick only follows while
+// dt D_i / I_i stays below ~1: at eta_R = 2e-4 s a small particle under the blade's load passes
+// that and spins up (the study's rolling runs stopped on the energy guard). So the law runs in two
+// passes: the kernels store each contact's c and normal and sum D_i; viscous_rolling_moments() then
+// applies each contact's moment with c / (1 + dt (D_i / I_i + D_j / I_j)). Row by row that keeps
+// dt times the damping's largest rate below 2 (Gershgorin), at any eta_R, and equals the explicit
+// law to first order where dt D / I is small. Each contact's moments stay equal and opposite and
+// act on the relative spin alone: angular momentum is exact and a rigidly turning cluster is
+// not braked.
+struct ViscousRollingScratch {
+  std::vector<double> damping_sum;              // D_i [N m s], by storage index
+  std::vector<double> pair_c;                   // c of each pair-list entry; 0: not in contact
+  std::vector<Vec3> pair_n;                     // its normal, from i to j
+  std::vector<std::vector<double>> wall_c;      // per wall, per list entry
+  std::vector<std::vector<Vec3>> wall_n;
+};
 
 struct ForceField {
   const PeriodicBox* box = nullptr;
@@ -67,10 +75,8 @@ struct ForceField {
   // thus in a fixed order: bitwise reproducible per thread count.
   std::vector<std::size_t> first, spill_end, low_begin;
   std::vector<std::vector<Vec3>> f_spill, t_spill, f_low, t_low;
-  std::vector<std::vector<double>> d_spill, d_low;
-  // With a viscous rolling law: per particle, the sum over its contacts of the law's damping
-  // coefficient eta_R F_N R_eff [N m s], rebuilt by every compute() (implicit_rolling_damping).
-  std::vector<double> rolling_damp;
+  std::vector<std::vector<double>> d_spill, d_low;  // the damping sums' spill bands
+  ViscousRollingScratch viscous_rolling;  // rebuilt by every compute() with a viscous rolling law
   // asleep (may be null): sleepers and their pairs with sleepers cost next to nothing.
   void prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,
                const std::vector<std::uint8_t>* asleep = nullptr);

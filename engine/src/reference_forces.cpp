@@ -15,7 +15,14 @@ struct ContactForces {
   Vec3 force = Vec3::Zero();
   Vec3 n_cross_ft = Vec3::Zero();
   Vec3 rolling_moment = Vec3::Zero();
-  double rolling_damping = 0.0;  // the viscous law's eta_R F_N R_eff, on both bodies
+  double rolling_damping = 0.0;  // the viscous law's c = eta_R F_N R_eff; its moment comes last
+};
+
+// A viscous rolling contact, kept for the law's second pass (forces.hpp).
+struct ViscousContact {
+  Index i, j;  // j == i: a wall
+  double c;
+  Vec3 n;
 };
 
 void note_overlap(ForceTally& tally, double rel, Index i, Index j, bool wall) {
@@ -48,10 +55,7 @@ static bool contact_forces(const ResolvedLaw& law, Vec3& xi_t, std::uint8_t& sti
     out.force += ft;
     out.n_cross_ft = n.cross(ft);
   }
-  if (law.rolling_law == RollingLaw::viscous) {
-    out.rolling_moment = viscous_rolling_moment(law.rolling, n, dw, fn_rep, r_eff);
-    out.rolling_damping = viscous_rolling_damping(law.rolling, fn_rep, r_eff);
-  }
+  if (law.rolling_law == RollingLaw::viscous) out.rolling_damping = viscous_rolling_damping(law.rolling, fn_rep, r_eff);
   if (law.rolling_law == RollingLaw::spring)
     out.rolling_moment = spring_rolling_moment(law.rolling, {&xi_r, &stick_r}, n, dw, fn_rep, r_roll, damp, dt);
   return true;
@@ -64,6 +68,7 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
   std::iota(by_id.begin(), by_id.end(), Index{0});
   std::sort(by_id.begin(), by_id.end(), [&](Index a, Index b) { return p.id[a] < p.id[b]; });
   std::vector<double> damping(n, 0.0);
+  std::vector<ViscousContact> viscous;
 
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a + 1; b < n; ++b) {
@@ -90,8 +95,11 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
       p.f[j] -= c.force;
       p.t[i] += arm_i * c.n_cross_ft + c.rolling_moment;
       p.t[j] += arm_j * c.n_cross_ft - c.rolling_moment;
-      damping[i] += c.rolling_damping;
-      damping[j] += c.rolling_damping;
+      if (c.rolling_damping > 0.0) {
+        damping[i] += c.rolling_damping;
+        damping[j] += c.rolling_damping;
+        viscous.push_back({i, j, c.rolling_damping, nrm});
+      }
     }
 
   for (std::size_t w = 0; w < walls.size(); ++w) {
@@ -112,11 +120,24 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
       }
       p.f[i] += c.force;
       p.t[i] += arm * c.n_cross_ft + c.rolling_moment;
-      damping[i] += c.rolling_damping;
+      if (c.rolling_damping > 0.0) {
+        damping[i] += c.rolling_damping;
+        viscous.push_back({i, i, c.rolling_damping, wp.n});
+      }
       walls[w].force -= c.force;
     }
   }
-  implicit_rolling_damping(p, damping, dt, 1);
+  for (const ViscousContact& v : viscous) {
+    const double rate_i = damping[v.i] * p.inv_inertia[v.i];
+    if (v.j == v.i) {
+      p.t[v.i] += viscous_rolling_moment(stable_rolling_damping(v.c, dt, rate_i, 0.0), v.n, p.w[v.i]);
+    } else {
+      const Vec3 m = viscous_rolling_moment(stable_rolling_damping(v.c, dt, rate_i, damping[v.j] * p.inv_inertia[v.j]),
+                                            v.n, p.w[v.i] - p.w[v.j]);
+      p.t[v.i] += m;
+      p.t[v.j] -= m;
+    }
+  }
   return tally;
 }
 

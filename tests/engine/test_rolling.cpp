@@ -133,6 +133,46 @@ TEST(Rolling, UnderResolvedViscousLawOnlyDissipates) {
   EXPECT_LT(kinetic(), 1e-6 * e0);
 }
 
+// Three unequal spheres held in a chain by adhesion, no gravity, no friction, spinning at random:
+// normal and adhesive forces are central, so the viscous rolling moments alone change the spins,
+// and, equal and opposite in each contact, they keep the total spin sum I_i w_i, however strong
+// (eta_R = 0.05 s: dt D / I far above 1, and unequal between the spheres). The relative spin
+// perpendicular to each contact dies out; the part about the chain's axis is left alone.
+TEST(Rolling, StrongViscousLawKeepsTheTotalSpin) {
+  Scene s;
+  s.domain = periodic_box(400e-6, true, true, true);
+  s.gravity = Vec3::Zero();
+  ContactLaw law = normal_only(0.2, 0.4, false);
+  law.adhesion.surface_energy = 4e-4;
+  law.rolling.law = RollingLaw::viscous;
+  law.rolling.viscous_coefficient = 0.05;
+  s.interactions = {law};
+  const double r[3] = {10e-6, 17e-6, 24e-6};
+  const double x1 = r[0] + r[1] - 0.05e-6, x2 = x1 + r[1] + r[2] - 0.05e-6;
+  s.particles = {sphere(0, Vec3(100e-6, 200e-6, 200e-6), r[0]), sphere(1, Vec3(100e-6 + x1, 200e-6, 200e-6), r[1]),
+                 sphere(2, Vec3(100e-6 + x2, 200e-6, 200e-6), r[2])};
+  s.particles[0].angular_velocity = Vec3(300, -500, 800);
+  s.particles[1].angular_velocity = Vec3(-200, 100, -400);
+  s.particles[2].angular_velocity = Vec3(50, 700, 100);
+  Simulation sim(s);
+  auto spin = [&] {
+    const auto p = sim.snapshot();
+    Vec3 total = Vec3::Zero();
+    for (std::size_t k = 0; k < p.size(); ++k) total += 0.4 * mass_of(p.radius[k]) * p.radius[k] * p.radius[k] * p.angular_velocity[k];
+    return total;
+  };
+  const Vec3 l0 = spin();
+  sim.run(3000);
+  const auto p = sim.snapshot();
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_LT((spin() - l0).norm(), 1e-12 * l0.norm());
+  for (std::size_t k = 0; k + 1 < p.size(); ++k) {
+    const Vec3 dw = p.angular_velocity[p.index_of(k)] - p.angular_velocity[p.index_of(k + 1)];
+    EXPECT_LT(std::hypot(dw.y(), dw.z()), 1e-6 * 800) << "contact " << k;  // the chain lies along x
+  }
+  EXPECT_GT(sim.diagnostics().contacts_particle, 1u);
+}
+
 TEST(Rolling, SpringLawDeceleratesAtConstantPlasticRate) {
   const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
   RollingModel rolling;

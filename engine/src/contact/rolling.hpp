@@ -13,18 +13,18 @@ struct RollingParams {
   bool always_increment = false;
 };
 
-// [14.1] M_i = -eta_R |F_N,rep| R_eff (w_i - w_j)_perp; M_j = -M_i.
-[[gnu::always_inline]] inline Vec3 viscous_rolling_moment(const RollingParams& p, const Vec3& n, const Vec3& dw, double fn_rep,
-                                   double r_eff) {
-  const Vec3 perp = dw - n.dot(dw) * n;
-  return -p.eta * fn_rep * r_eff * perp;
-}
-
-// The damping coefficient of that moment, eta_R |F_N,rep| R_eff [N m s] (forces.hpp: the spin
-// kick treats it implicitly).
+// [14.1] M_i = -c (w_i - w_j)_perp, M_j = -M_i, with the damping coefficient c = eta_R |F_N,rep|
+// R_eff [N m s], applied as c / (1 + dt (D_i / I_i + D_j / I_j)) (forces.hpp: why).
 [[gnu::always_inline]] inline double viscous_rolling_damping(const RollingParams& p, double fn_rep, double r_eff) {
   return p.eta * fn_rep * r_eff;
 }
+
+// rate_i = D_i / I_i: the spin damping rate of body i from all its contacts (0 for a wall).
+inline double stable_rolling_damping(double c, double dt, double rate_i, double rate_j) {
+  return c / (1.0 + dt * (rate_i + rate_j));
+}
+
+inline Vec3 viscous_rolling_moment(double c, const Vec3& n, const Vec3& dw) { return -c * (dw - n.dot(dw) * n); }
 
 // [5b] Spring with history on the rolling velocity v_R = r_roll (w_j - w_i) x n, force capped at
 // mu_R F_N,rep, moment M_i = r_roll (F_R x n); M_j = -M_i.
