@@ -12,6 +12,7 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
                            reference at their gamma and width;
   results/bare-substrate.csv  the bare substrate fraction of runs saved before the engine wrote it,
                            re-measured from their kept particles (--recoat, once per run);
+  results/rolling.md       the rolling variants against the paper's end values, and the default the rule picks
   results/width.md         the reference at half width against the paper's width (Tier 2 and the
                            rolling sweeps run at half width, study.py);
   figures/*.png            one figure per paper figure: mean and std of Phi_t and z_int against
@@ -456,6 +457,80 @@ def sensitivity(runs):
     return rows
 
 
+# The rule that chooses the rolling default (issue 19, 1b), written on 2026-12-22 before any of the
+# rolling runs had finished. The paper's numbers at both ends of its range, gamma 0 and 4 gamma_0
+# (t0 = 3 d_max,0, V0): (key, gamma, value, kind) with kind "about", "below" or "above".
+ROLLING_TARGETS = [("phi", 0, 0.60, "about"), ("phi", 4, 0.40, "below"), ("t_over_t0", 0, 0.90, "about"),
+                   ("t_over_t0", 4, 0.70, "about"), ("phi_std", 0, 0.025, "about"), ("phi_std", 4, 0.075, "about"),
+                   ("z_std", 0, 0.20, "about"), ("z_std", 4, 0.60, "above")]
+ROLLING_VARIANTS = [("none (reference-half-width)", "reference-half-width", {}),
+                    ("viscous, eta_R = 2e-4 s", "rolling-viscous", {"contact__rolling__viscous_coefficient": 2e-4}),
+                    ("viscous, eta_R = 6e-4 s", "rolling-viscous", {"contact__rolling__viscous_coefficient": 6e-4}),
+                    ("spring, mu_R = 0.05", "rolling-spring", {"contact__rolling__friction": 0.05}),
+                    ("spring, mu_R = 0.1", "rolling-spring", {"contact__rolling__friction": 0.1}),
+                    ("spring, mu_R = 0.2", "rolling-spring", {"contact__rolling__friction": 0.2})]
+
+
+def rolling_choice(runs):
+    """results/rolling.md: each rolling variant against the paper's eight end values, and the default
+    the rule picks. Distance of one value: |ours - paper| / tol for an "about" (tol the table's, from
+    the reference's seed std), 0 for a bound that holds, else |ours - bound| / (10 % of the bound);
+    a value holds at distance <= 1 (about) or 0 (bound). The rule: if no variant moves any of the
+    four metrics at gamma 0, gamma_0 or 4 gamma_0 beyond the "about" tolerance around the reference,
+    rolling resistance is immaterial and the default stays none (it costs time); otherwise the default
+    is the variant with the smallest summed distance, if that is below none's and it holds at least
+    as many values as none, else none."""
+    ref = {g: {k: stat(pick(runs, "reference-half-width", g), k) for k in ("phi", "t_over_t0", "phi_std", "z_std")}
+           for g in (0, 1, 4)}
+    lines = ["| variant | " + " | ".join(f"{k} {'gamma 0' if g == 0 else '4 gamma_0'} ({kind} {v:g})"
+                                          for k, g, v, kind in ROLLING_TARGETS) + " | summed distance | holds |",
+             "|---" * (len(ROLLING_TARGETS) + 3) + "|"]
+    scores, missing, moved = {}, 0, []
+    for label, sweep, fields in ROLLING_VARIANTS:
+        cells, total, held, complete = [], 0.0, 0, True
+        for key, g, value, kind in ROLLING_TARGETS:
+            s = stat(pick(runs, sweep, g, **fields), key)
+            if not s.n:
+                cells.append("-")
+                complete = False
+                continue
+            if kind == "about":
+                dist = abs(s.mean - value) / tolerance(ref[g][key], value)
+                ok = dist <= 1
+            else:
+                ok = s.mean < value if kind == "below" else s.mean > value
+                dist = 0.0 if ok else abs(s.mean - value) / (0.1 * value)
+            total += dist
+            held += ok
+            cells.append(f"{s.mean:.3f} ({dist:.1f})")
+        if sweep != "reference-half-width":
+            for g in (0, 1, 4):
+                for key in ("phi", "t_over_t0", "phi_std", "z_std"):
+                    s, r = stat(pick(runs, sweep, g, **fields), key), ref[g][key]
+                    if not s.n:
+                        missing += 1
+                    elif r.n and abs(s.mean - r.mean) > tolerance(r, r.mean):
+                        moved.append(f"{label}: {key} at {g:g} gamma_0 ({r.mean:.3f} -> {s.mean:.3f})")
+        if complete:
+            scores[label] = (total, held)
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {total:.1f} | {held} of {len(ROLLING_TARGETS)} |"
+                     if complete else f"| {label} | " + " | ".join(cells) + " | - | - |")
+    if missing or len(scores) < len(ROLLING_VARIANTS):
+        verdict = f"waiting for runs ({missing} variant values not in yet)"
+    elif not moved:
+        verdict = "no variant moves any metric beyond the tolerance: rolling resistance is immaterial here, the default stays none"
+    else:
+        none = scores[ROLLING_VARIANTS[0][0]]
+        best = min((v for v in scores if v != ROLLING_VARIANTS[0][0]), key=lambda v: scores[v][0])
+        pick_it = scores[best][0] < none[0] and scores[best][1] >= none[1]
+        verdict = (f"default: {best}" if pick_it else "the default stays none") + \
+            f" (best variant {best}: {scores[best][0]:.1f}, holds {scores[best][1]}; none: {none[0]:.1f}, holds {none[1]})"
+    return ("Rolling resistance against the paper's values at both ends (t0 = 3 d_max,0, V0, half width; one seed per\n"
+            "variant, the reference's three; in brackets the distance: |ours - paper| / tolerance). Rule: `rolling_choice` in\n"
+            "`report.py`, written before the runs finished.\n\n" + "\n".join(lines) + "\n\n"
+            + ("Moved beyond the tolerance: " + "; ".join(moved) + "\n\n" if moved else "") + f"**{verdict}**\n")
+
+
 def foreground(results):
     """The intervals (UTC, as datetimes) when other work ran in the foreground beside the study
     (results/foreground.csv, written by beside.sh)."""
@@ -850,6 +925,7 @@ def main():
         open(os.path.join(a.results, "width.md"), "w").write(width)
         if readme and os.path.exists(readme):
             embed(readme, "width", width)
+    open(os.path.join(a.results, "rolling.md"), "w").write(rolling_choice(runs))
     text, pairs = sleep_pairs(runs, foreground(a.results))
     if pairs:
         open(os.path.join(a.results, "sleep.md"), "w").write(text)
