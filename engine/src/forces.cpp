@@ -202,12 +202,14 @@ void viscous_rolling_moments(ParticleStore& p, const PairList& pairs, const std:
   const std::size_t n = p.size();
   const double* d = s.damping_sum.data();
   const double* inv_i = p.inv_inertia.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double rate_i = d[i] * inv_i[i];
+  // A body whose spin does not respond (fixed, asleep) damps nothing of its own, as a wall.
+  auto rate = [&](Index i) { return p.fixed[i] || p.asleep[i] ? 0.0 : d[i] * inv_i[i]; };
+  for (std::size_t i = 0; i < n && !s.pair_c.empty(); ++i) {
+    const double rate_i = rate(static_cast<Index>(i));
     for (Index k = pairs.start[i]; k < pairs.start[i + 1]; ++k) {
       if (s.pair_c[k] == 0.0) continue;
       const Index j = pairs.j[k];
-      const double c = stable_rolling_damping(s.pair_c[k], dt, rate_i, d[j] * inv_i[j]);
+      const double c = stable_rolling_damping(s.pair_c[k], dt, rate_i, rate(j));
       const Vec3 m = viscous_rolling_moment(c, s.pair_n[k], p.w[i] - p.w[j]);
       p.t[i] += m;
       p.t[j] -= m;
@@ -219,13 +221,27 @@ void viscous_rolling_moments(ParticleStore& p, const PairList& pairs, const std:
     for (std::size_t k = 0; k < list.size(); ++k) {
       if (s.wall_c[w][k] == 0.0) continue;
       const Index i = list[k];
-      const double c = stable_rolling_damping(s.wall_c[w][k], dt, d[i] * inv_i[i], 0.0);
+      const double c = stable_rolling_damping(s.wall_c[w][k], dt, rate(i), 0.0);
       p.t[i] += viscous_rolling_moment(c, s.wall_n[w][k], p.w[i]);
     }
   }
 }
 
 }  // namespace
+
+void ForceField::size_bands(std::size_t nt) {
+  f_spill.resize(nt), t_spill.resize(nt), d_spill.resize(nt);
+  f_low.resize(nt), t_low.resize(nt), d_low.resize(nt);
+}
+
+void ForceField::size_bands_of(std::size_t t, std::size_t high, std::size_t low) {
+  f_spill[t].assign(high, Vec3::Zero());
+  t_spill[t].assign(high, Vec3::Zero());
+  d_spill[t].assign(high, 0.0);
+  f_low[t].assign(low, Vec3::Zero());
+  t_low[t].assign(low, Vec3::Zero());
+  d_low[t].assign(low, 0.0);
+}
 
 void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,
                          const std::vector<std::uint8_t>* asleep) {
@@ -258,13 +274,8 @@ void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wal
     first[t] = static_cast<std::size_t>(std::lower_bound(cost.begin() + first[t - 1], cost.end(), target) - cost.begin());
     first[t] = std::min(first[t], n);
   }
-  f_spill.resize(nt);
-  t_spill.resize(nt);
-  d_spill.resize(nt);
+  size_bands(nt);
   low_begin.assign(nt, 0);
-  f_low.resize(nt);
-  t_low.resize(nt);
-  d_low.resize(nt);
   for (int t = 0; t < nt; ++t) {
     std::size_t end = first[t + 1], low = first[t], low_end = 0;
     for (std::size_t k = pairs.start[first[t]]; k < pairs.start[first[t + 1]]; ++k) {
@@ -274,13 +285,8 @@ void ForceField::prepare(const PairList& pairs, const std::vector<WallList>& wal
     }
     low_end = std::max(low_end, low);
     spill_end[t] = end;
-    f_spill[t].assign(end - first[t + 1], Vec3::Zero());
-    t_spill[t].assign(end - first[t + 1], Vec3::Zero());
-    d_spill[t].assign(end - first[t + 1], 0.0);
     low_begin[t] = low;
-    f_low[t].assign(low_end - low, Vec3::Zero());
-    t_low[t].assign(low_end - low, Vec3::Zero());
-    d_low[t].assign(low_end - low, 0.0);
+    size_bands_of(t, end - first[t + 1], low_end - low);
   }
 }
 

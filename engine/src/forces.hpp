@@ -76,6 +76,10 @@ struct ForceField {
   std::vector<std::size_t> first, spill_end, low_begin;
   std::vector<std::vector<Vec3>> f_spill, t_spill, f_low, t_low;
   std::vector<std::vector<double>> d_spill, d_low;  // the damping sums' spill bands
+  // Thread t's bands, all zero: `high` entries past its range, `low` below it (prepare(), and
+  // restore_state() from a checkpoint's split).
+  void size_bands(std::size_t threads_planned);
+  void size_bands_of(std::size_t t, std::size_t high, std::size_t low);
   ViscousRollingScratch viscous_rolling;  // rebuilt by every compute() with a viscous rolling law
   // asleep (may be null): sleepers and their pairs with sleepers cost next to nothing.
   void prepare(const PairList& pairs, const std::vector<WallList>& wall_lists, std::size_t n,

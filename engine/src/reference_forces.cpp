@@ -127,13 +127,13 @@ ForceTally ReferenceForces::compute(ParticleStore& p, std::vector<WallState>& wa
       walls[w].force -= c.force;
     }
   }
+  auto rate = [&](Index i) { return p.fixed[i] || p.asleep[i] ? 0.0 : damping[i] * p.inv_inertia[i]; };
   for (const ViscousContact& v : viscous) {
-    const double rate_i = damping[v.i] * p.inv_inertia[v.i];
+    const double rate_i = rate(v.i);
     if (v.j == v.i) {
       p.t[v.i] += viscous_rolling_moment(stable_rolling_damping(v.c, dt, rate_i, 0.0), v.n, p.w[v.i]);
     } else {
-      const Vec3 m = viscous_rolling_moment(stable_rolling_damping(v.c, dt, rate_i, damping[v.j] * p.inv_inertia[v.j]),
-                                            v.n, p.w[v.i] - p.w[v.j]);
+      const Vec3 m = viscous_rolling_moment(stable_rolling_damping(v.c, dt, rate_i, rate(v.j)), v.n, p.w[v.i] - p.w[v.j]);
       p.t[v.i] += m;
       p.t[v.j] -= m;
     }

@@ -189,25 +189,42 @@ void Simulation::Impl::evaluate_forces() {
     const Index i = tally.worst_i;
     d.message += ": particle " + std::to_string(p.id[i]) + " (radius " + fmt(p.radius[i]) + " m) at (" + fmt(p.x[i][0]) +
                  ", " + fmt(p.x[i][1]) + ", " + fmt(p.x[i][2]) + ") m";
-    if (tally.worst_is_wall && overlap_peak.wall >= 0) {
-      d.message += " against the wall '" + walls[static_cast<std::size_t>(overlap_peak.wall)].wall.name + "'";
-      // A driven wall presses on regardless of the force: a particle caught between it and another
-      // wall or jammed powder is squeezed, which no time step cures. The deepest contact of a
-      // squeeze may be the static side, so every wall the particle touches is asked.
-      std::string driven;
-      for (const auto& w : walls)
-        if (w.wall.velocity.squaredNorm() > 0 && detail::closest_point(w.wall.shape, p.x[i]).dist < p.radius[i])
-          driven = w.wall.name;
-      if (!driven.empty()) {
-        if (driven != walls[static_cast<std::size_t>(overlap_peak.wall)].wall.name) d.message += ", pressed by '" + driven + "'";
-        d.hint = "the wall '" + driven + "' is driven: a particle caught between it and another wall or jammed powder " +
-                 "(a gap narrower than its diameter) is squeezed, not unstable; if that is expected, raise " +
-                 "numerics.max_relative_overlap (at most 10), otherwise widen the gap or slow the wall";
-      }
-    } else if (!tally.worst_is_wall)
+    // A driven wall presses on regardless of the force: a particle caught between it and another
+    // wall or jammed powder is squeezed, which no time step cures. The deepest contact of a
+    // squeeze may be the static side or another particle, so every wall either body touches is asked.
+    auto touches = [&](Index k, const detail::WallState& w) {
+      return detail::closest_point(w.wall.shape, p.x[k]).dist < p.radius[k];
+    };
+    std::string driven;
+    for (const auto& w : walls)
+      if (w.wall.velocity.squaredNorm() > 0 && (touches(i, w) || (!tally.worst_is_wall && touches(tally.worst_j, w))))
+        driven = w.wall.name;
+    if (tally.worst_is_wall) {
+      const std::int32_t deepest = deepest_wall(i);
+      const std::string name = deepest >= 0 ? walls[static_cast<std::size_t>(deepest)].wall.name : "?";
+      d.message += " against the wall '" + name + "'";
+      if (!driven.empty() && driven != name) d.message += ", pressed by '" + driven + "'";
+    } else {
       d.message += " and particle " + std::to_string(p.id[tally.worst_j]);
+      if (!driven.empty()) d.message += ", against the driven wall '" + driven + "'";
+    }
+    if (!driven.empty())
+      d.hint = "the wall '" + driven + "' is driven: a particle caught between it and another wall or jammed powder " +
+               "(a gap narrower than its diameter) is squeezed, not unstable; if that is expected, raise " +
+               "numerics.max_relative_overlap (a spec allows up to 10), otherwise widen the gap or slow the wall";
     fail(std::move(d));
   }
+}
+
+// The wall particle i overlaps most deeply, or -1.
+std::int32_t Simulation::Impl::deepest_wall(detail::Index i) const {
+  double deepest = 0.0;
+  std::int32_t found = -1;
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const double g = detail::closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i];
+    if (g < deepest) deepest = g, found = static_cast<std::int32_t>(w);
+  }
+  return found;
 }
 
 // Rare after the first steps (the peak only grows), so the wall is found here, not in the kernels.
@@ -218,13 +235,7 @@ void Simulation::Impl::note_overlap_peak() {
   pk.particle_id = p.id[i];
   pk.partner_id = tally.worst_is_wall ? -1 : static_cast<std::int64_t>(p.id[tally.worst_j]);
   pk.wall = -1;
-  if (tally.worst_is_wall) {
-    double deepest = 0.0;
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      const double g = detail::closest_point(walls[w].wall.shape, p.x[i]).dist - p.radius[i];
-      if (g < deepest) deepest = g, pk.wall = static_cast<std::int32_t>(w);
-    }
-  }
+  if (tally.worst_is_wall) pk.wall = deepest_wall(i);
   for (int k = 0; k < 3; ++k) pk.position[k] = p.x[i][k];
 }
 

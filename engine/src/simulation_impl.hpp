@@ -60,6 +60,7 @@ struct Simulation::Impl {
   void note_leaving();
   void evaluate_forces();
   void note_overlap_peak();
+  std::int32_t deepest_wall(detail::Index i) const;
   void advance();
   // The closing half kick of a step is deferred into the next step's opening kick unless a
   // check needs whole-step velocities; kick_pending says it is owed. Outside run() it never is.

@@ -178,13 +178,8 @@ void Simulation::restore_state(std::string_view bytes) {
   s.grid.set_axes(slow, chosen);
   auto& f = s.field;
   f.first = std::move(first), f.spill_end = std::move(spill_end), f.low_begin = std::move(low_begin);
-  f.f_spill.resize(nt), f.t_spill.resize(nt), f.f_low.resize(nt), f.t_low.resize(nt);
-  for (std::size_t k = 0; k < nt; ++k) {
-    f.f_spill[k].assign(f.spill_end[k] - f.first[k + 1], Vec3::Zero());
-    f.t_spill[k].assign(f.spill_end[k] - f.first[k + 1], Vec3::Zero());
-    f.f_low[k].assign(low_sizes[k], Vec3::Zero());
-    f.t_low[k].assign(low_sizes[k], Vec3::Zero());
-  }
+  f.size_bands(nt);
+  for (std::size_t k = 0; k < nt; ++k) f.size_bands_of(k, f.spill_end[k] - f.first[k + 1], low_sizes[k]);
   s.time = time, s.steps = steps, s.rebuilds = rebuilds, s.need_rebuild = need_rebuild;
   s.removed = std::move(removed);
   s.leaving = std::move(leaving);

@@ -11,14 +11,15 @@ namespace {
 
 // A heap on a floor, pushed by a box wall moving along x, with adhesion, friction, the rolling
 // spring and sleeping all on; a few particles thrown upwards leave through the open top.
-Scene pushed_heap() {
+Scene pushed_heap(RollingLaw rolling = RollingLaw::spring) {
   Scene s;
   s.domain = periodic_box(300e-6, true, true, false);
   s.domain.hi.z() = 400e-6;
   ContactLaw law;
   law.adhesion.surface_energy = 1e-4;
-  law.rolling.law = RollingLaw::spring;
+  law.rolling.law = rolling;
   law.rolling.friction = 0.1;
+  law.rolling.viscous_coefficient = 2e-4;
   s.interactions = {law};
   s.walls.push_back(floor_plane(0.0));
   s.walls.push_back(Wall{"blade", Box{Vec3(0, -1e-3, 20e-6), Vec3(40e-6, 1e-3, 1e-3)}, Vec3(0.02, 0, 0), 0});
@@ -76,8 +77,8 @@ void expect_same_run(const Simulation& a, const Simulation& b) {
 }
 
 // Saved inside a run() callback, as a process stage does, and at a whole run's end.
-void check_continuation(int threads) {
-  const Scene scene = pushed_heap();
+void check_continuation(int threads, RollingLaw rolling = RollingLaw::spring) {
+  const Scene scene = pushed_heap(rolling);
   constexpr std::uint64_t kSteps = 3000, kAt = 1500;
   Simulation straight(scene, options(threads));
   std::string state;
@@ -99,6 +100,8 @@ void check_continuation(int threads) {
 
 TEST(Checkpoint, RestoredRunIsBitwiseTheStraightRunOneThread) { check_continuation(1); }
 TEST(Checkpoint, RestoredRunIsBitwiseTheStraightRunTwoThreads) { check_continuation(2); }
+// The viscous rolling law's damping sums have spill bands of their own, sized from the restored split.
+TEST(Checkpoint, RestoredViscousRollingRunIsBitwiseTheStraightRunTwoThreads) { check_continuation(2, RollingLaw::viscous); }
 
 TEST(Checkpoint, SavedBetweenRunsToo) {
   const Scene scene = pushed_heap();

@@ -173,6 +173,40 @@ TEST(Rolling, StrongViscousLawKeepsTheTotalSpin) {
   EXPECT_GT(sim.diagnostics().contacts_particle, 1u);
 }
 
+// The viscous law on the floor only (the particles' own law has none): two spheres rolling side by
+// side, 2 um apart (pair-list neighbours, never in contact), decay at the same predicted rate.
+TEST(Rolling, ViscousLawOnAWallAloneDecaysAtPredictedRate) {
+  RollingModel rolling;
+  rolling.law = RollingLaw::viscous;
+  rolling.viscous_coefficient = 2.4e-4;
+  const double m = mass_of(kR), inertia = 0.4 * m * kR * kR, delta = m * kG / kK, a = kR - delta, v0 = 0.01;
+  Scene s;
+  s.domain.lo = Vec3(0, -2e-4, -1e-4);
+  s.domain.hi = Vec3(4e-4, 2e-4, 3e-4);
+  s.domain.periodic[0] = true;
+  ContactLaw pair = normal_only(kK, 0.4, true), wall = pair;
+  pair.tangential.friction = wall.tangential.friction = 0.4;
+  wall.rolling = rolling;
+  s.interactions = {pair, wall};
+  s.walls.push_back(floor_plane(0.0, 1));
+  for (int k = 0; k < 2; ++k) {
+    Particle p = sphere(k, Vec3(1e-4, k * (2 * kR + 2e-6), a), kR, Vec3(v0, 0, 0));
+    p.angular_velocity = Vec3(0, v0 / a, 0);
+    s.particles.push_back(p);
+  }
+  SimulationOptions o;
+  o.time_step = 0.02 * std::sqrt(m / kK);
+  Simulation sim(s, o);
+  const double rate = rolling.viscous_coefficient * m * kG * kR / (inertia + m * a * a);
+  sim.run(static_cast<std::uint64_t>(1e-3 / sim.time_step()));
+  const auto v1 = sim.snapshot().velocity;
+  const double t1 = sim.time();
+  sim.run(static_cast<std::uint64_t>(8e-3 / sim.time_step()));
+  const auto v2 = sim.snapshot().velocity;
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(std::log(v1[k].x() / v2[k].x()) / (sim.time() - t1), rate, 0.02 * rate) << "sphere " << k;
+}
+
 TEST(Rolling, SpringLawDeceleratesAtConstantPlasticRate) {
   const double m = mass_of(kR), inertia = 0.4 * m * kR * kR;
   RollingModel rolling;
