@@ -32,8 +32,16 @@ for attempt in 1 2 3 4 5; do
   echo "render: pvbatch could not open display $DISPLAY (attempt $attempt of 5)" >&2
   [ "$attempt" -lt 5 ] && sleep "$attempt"
   # Five failures in a row on one private display were seen under load (two tests and a long
-  # run on two cores): the next attempt gets a fresh server.
-  [ -n "$xvfb" ] && [ "$attempt" -lt 5 ] && start_xvfb
+  # run on two cores): the next attempt gets a fresh server. So were five in a row on a display
+  # that was given (DISPLAY=:0 in a fresh-check root beside a study, 2026-12-22): from the third
+  # attempt on, a private server replaces it where Xvfb is installed.
+  if [ "$attempt" -lt 5 ]; then
+    if [ -n "$xvfb" ]; then start_xvfb
+    elif [ "$attempt" -ge 2 ] && command -v Xvfb >/dev/null; then
+      trap 'kill "$xvfb" 2>/dev/null || true' EXIT
+      start_xvfb
+    fi
+  fi
 done
 grep -v '^ *[0-9]* *0x' "$log" >&2 || true
 rm -f "$log"
