@@ -190,10 +190,6 @@ void wall_kernel(const ResolvedLaw& law, ParticleStore& p, WallList& list, const
 
 inline std::size_t chunk_begin(std::size_t n, int tid, int nt) { return n * tid / nt; }
 
-}  // namespace
-
-namespace {
-
 // The viscous rolling law's second pass (forces.hpp): every stored contact's moment, with its
 // coefficient reduced by both bodies' damping rates. Serial, in list order: each pair writes two
 // particles, and the pass is short next to the kernels.
