@@ -469,6 +469,8 @@ ROLLING_VARIANTS = [("none (reference-half-width)", "reference-half-width", {}),
                     ("spring, mu_R = 0.05", "rolling-spring", {"contact__rolling__friction": 0.05}),
                     ("spring, mu_R = 0.1", "rolling-spring", {"contact__rolling__friction": 0.1}),
                     ("spring, mu_R = 0.2", "rolling-spring", {"contact__rolling__friction": 0.2})]
+# Variants re-run on the reference's three seeds (study.py's rolling-viscous-seeds).
+ROLLING_SEEDED = {"viscous, eta_R = 2e-4 s": ("rolling-viscous-seeds", {})}
 
 
 def rolling_choice(runs):
@@ -479,7 +481,10 @@ def rolling_choice(runs):
     four metrics at gamma 0, gamma_0 or 4 gamma_0 beyond the "about" tolerance around the reference,
     rolling resistance is immaterial and the default stays none (it costs time); otherwise the default
     is the variant with the smallest summed distance, if that is below none's and it holds at least
-    as many values as none, else none."""
+    as many values as none, else none. Amended on 2026-12-22, with 9 of the 15 runs in (before the
+    choice, and towards none, not towards any variant): the leader's comparison with none is made on
+    its three seeds, since none's seeds one at a time strayed from 6.6 to 8.7 and the one-seed lead
+    was 0.1."""
     ref = {g: {k: stat(pick(runs, "reference-half-width", g), k) for k in ("phi", "t_over_t0", "phi_std", "z_std")}
            for g in (0, 1, 4)}
     lines = ["| variant | " + " | ".join(f"{k} {'gamma 0' if g == 0 else '4 gamma_0'} ({kind} {v:g})"
@@ -492,8 +497,9 @@ def rolling_choice(runs):
         ok = mean < value if kind == "below" else mean > value
         return (0.0 if ok else abs(mean - value) / (0.1 * value)), ok
 
-    scores, missing, moved = {}, 0, []
-    for label, sweep, fields in ROLLING_VARIANTS:
+    def row(label, sweep, fields, seeds=1):
+        """The table row of one variant; (summed distance, values held) or None while values (or
+        their seeds) are out."""
         cells, total, held, complete = [], 0.0, 0, True
         for key, g, value, kind in ROLLING_TARGETS:
             s = stat(pick(runs, sweep, g, **fields), key)
@@ -504,7 +510,15 @@ def rolling_choice(runs):
             dist, ok = distance(s.mean, key, g, value, kind)
             total += dist
             held += ok
-            cells.append(f"{s.mean:.3f} ({dist:.1f})")
+            complete = complete and s.n >= seeds
+            cells.append(f"{s.mean:.3f} ({dist:.1f})" + (f" [{s.n} of {seeds} seeds]" if s.n < seeds else ""))
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {total:.1f} | {held} of {len(ROLLING_TARGETS)} |"
+                     if complete else f"| {label} | " + " | ".join(cells) + " | - | - |")
+        return (total, held) if complete else None
+
+    scores, missing, moved = {}, 0, []
+    for label, sweep, fields in ROLLING_VARIANTS:
+        score = row(label, sweep, fields)
         if sweep != "reference-half-width":
             for g in (0, 1, 4):
                 for key in ("phi", "t_over_t0", "phi_std", "z_std"):
@@ -513,10 +527,11 @@ def rolling_choice(runs):
                         missing += 1
                     elif r.n and abs(s.mean - r.mean) > tolerance(r, r.mean):
                         moved.append(f"{label}: {key} at {g:g} gamma_0 ({r.mean:.3f} -> {s.mean:.3f})")
-        if complete:
-            scores[label] = (total, held)
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {total:.1f} | {held} of {len(ROLLING_TARGETS)} |"
-                     if complete else f"| {label} | " + " | ".join(cells) + " | - | - |")
+        if score:
+            scores[label] = score
+    # The one-seed leader again on the reference's three seeds (ROLLING_SEEDED): picking the best of
+    # five noisy one-seed totals favours a lucky seed, and the same comparison on three seeds undoes that.
+    seeded = {label: row(f"{label}, seeds 1-3", sweep, fields, seeds=3) for label, (sweep, fields) in ROLLING_SEEDED.items()}
     # Once one value has moved beyond the tolerance, rolling resistance is material whatever the runs
     # still out say, and only the eight end values decide: the verdict need not wait for gamma_0's.
     if len(scores) < len(ROLLING_VARIANTS) or (missing and not moved):
@@ -526,9 +541,16 @@ def rolling_choice(runs):
     else:
         none = scores[ROLLING_VARIANTS[0][0]]
         best = min((v for v in scores if v != ROLLING_VARIANTS[0][0]), key=lambda v: scores[v][0])
-        pick_it = scores[best][0] < none[0] and scores[best][1] >= none[1]
-        verdict = (f"default: {best}" if pick_it else "the default stays none") + \
-            f" (best variant {best}: {scores[best][0]:.1f}, holds {scores[best][1]}; none: {none[0]:.1f}, holds {none[1]})"
+        one_seed = f"best one-seed variant {best}: {scores[best][0]:.1f}, holds {scores[best][1]}; none: {none[0]:.1f}, holds {none[1]}"
+        if best not in seeded:
+            verdict = f"waiting for seeds 2-3 of the leader ({one_seed}; add it to ROLLING_SEEDED and study.py)"
+        elif seeded[best] is None:
+            verdict = f"waiting for seeds 2-3 of the leader ({one_seed})"
+        else:
+            total, held = seeded[best]
+            pick_it = total < none[0] and held >= none[1]
+            verdict = (f"default: {best}" if pick_it else "the default stays none") + \
+                f" (on three seeds {best}: {total:.1f}, holds {held}; {one_seed})"
     # How far one seed's summed distance strays: each variant has one seed, none has three.
     per_seed = []
     for seed in (1, 2, 3):
@@ -539,8 +561,9 @@ def rolling_choice(runs):
     noise = ("None's seeds one at a time (what one seed's summed distance can stray): "
              + ", ".join(f"{d:.1f}" for d in per_seed) + ".\n\n") if per_seed else ""
     return ("Rolling resistance against the paper's values at both ends (t0 = 3 d_max,0, V0, half width; one seed per\n"
-            "variant, the reference's three; in brackets the distance: |ours - paper| / tolerance). Rule: `rolling_choice` in\n"
-            "`report.py`, written before the runs finished.\n\n" + "\n".join(lines) + "\n\n"
+            "variant, the reference's three, and the one-seed leader again on three; in brackets the distance:\n"
+            "|ours - paper| / tolerance). Rule: `rolling_choice` in `report.py`, written before the runs finished\n"
+            "(its one amendment, the leader's three seeds, before the choice).\n\n" + "\n".join(lines) + "\n\n"
             + ("Moved beyond the tolerance: " + "; ".join(moved) + "\n\n" if moved else "") + noise + f"**{verdict}**\n")
 
 

@@ -86,6 +86,12 @@ SWEEPS = [
      [("contact.rolling.viscous_coefficient", "0.0002,0.0006"), ("contact.surface_energy", gammas(GAMMAS[:1] + GAMMAS[2:]))]),
     ("rolling-spring", 3, {"contact.rolling.law": "spring"},
      [("contact.rolling.friction", "0.05,0.1,0.2"), ("contact.surface_energy", gammas(GAMMAS[:1] + GAMMAS[2:]))]),
+    # The leader of the one-seed sweeps at both ends, with the reference's other two seeds: one
+    # seed's summed distance to the paper strays by ~1 (the reference's seeds: 6.6, 7.6, 8.7), and
+    # the lead over none was 0.1, so the choice is made on three seeds (report.py, rolling_choice).
+    # Seed 1 is rolling-viscous's run, copied. 4 gamma_0 first: the longer runs.
+    ("rolling-viscous-seeds", 3, {"contact.rolling.law": "viscous", "contact.rolling.viscous_coefficient": 2e-4},
+     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
     # The reservoir's depth (studies/meier2019/README.md): 21,000 particles hold 60 % of the automatic
     # dose; RESERVOIR_PARTICLES (42,000) hold 120 % at gamma 0. 63,000 checks that the layer no longer
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
@@ -127,13 +133,13 @@ ARCHIVED = {"reference-21000"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
-    "rolling-viscous", "rolling-spring", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
+    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
 # The short half-width runs go before the two 63,000-particle reservoir-depth runs (~2 worker-hours each).
 # The rolling sweeps go early: the issue chooses the rolling default from them, and a new default
 # would re-run the rest.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous", "rolling-spring",
+             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous-seeds", "rolling-viscous", "rolling-spring",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
 
