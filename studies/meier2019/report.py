@@ -471,6 +471,13 @@ ROLLING_VARIANTS = [("none (reference-half-width)", "reference-half-width", {}),
                     ("spring, mu_R = 0.2", "rolling-spring", {"contact__rolling__friction": 0.2})]
 # Variants re-run on the reference's three seeds (study.py's rolling-viscous-seeds).
 ROLLING_SEEDED = {"viscous, eta_R = 2e-4 s": ("rolling-viscous-seeds", {})}
+# The rolling law (the one-seed leader) and the blade thickness chosen together: the pair with the
+# smallest summed distance on three seeds becomes the default if it beats the current pair (first)
+# and holds at least as many values. Added on 2026-12-22, before any of the new pairs' runs.
+DEFAULT_PAIRS = [("none, 0.2 mm blade", "reference-half-width", {}),
+                 ("viscous 2e-4 s, 0.2 mm blade", "rolling-viscous-seeds", {}),
+                 ("none, 50 um blade", "blade-thin-seeds", {}),
+                 ("viscous 2e-4 s, 50 um blade", "rolling-viscous-blade-thin", {})]
 
 
 def rolling_choice(runs):
@@ -560,6 +567,20 @@ def rolling_choice(runs):
             per_seed.append(sum(distance(st.mean, key, g, value, kind)[0] for st, key, g, value, kind in got))
     noise = ("None's seeds one at a time (what one seed's summed distance can stray): "
              + ", ".join(f"{d:.1f}" for d in per_seed) + ".\n\n") if per_seed else ""
+    # The rolling law and the blade's thickness together (DEFAULT_PAIRS), each pair on three seeds:
+    # both are free in the paper, both move the end values, and either new default re-runs the study.
+    lines.extend(["", "Rolling law and blade thickness together, each pair on seeds 1-3 (the current defaults first):", "",
+                  lines[0], lines[1]])
+    pairs = {label: row(label, sweep, fields, seeds=3) for label, sweep, fields in DEFAULT_PAIRS}
+    current = pairs[DEFAULT_PAIRS[0][0]]
+    if any(v is None for v in pairs.values()):
+        joint = f"waiting for runs ({sum(v is None for v in pairs.values())} of {len(pairs)} pairs not complete)"
+    else:
+        best_pair = min(pairs, key=lambda v: pairs[v][0])
+        won = best_pair != DEFAULT_PAIRS[0][0] and pairs[best_pair][0] < current[0] and pairs[best_pair][1] >= current[1]
+        joint = (f"defaults: {best_pair}" if won else f"the defaults stay {DEFAULT_PAIRS[0][0]}") + \
+            f" (best pair {best_pair}: {pairs[best_pair][0]:.1f}, holds {pairs[best_pair][1]}; current: {current[0]:.1f}, holds {current[1]})"
+    verdict += f"**\n\n**Together: {joint}"
     return ("Rolling resistance against the paper's values at both ends (t0 = 3 d_max,0, V0, half width; one seed per\n"
             "variant, the reference's three, and the one-seed leader again on three; in brackets the distance:\n"
             "|ours - paper| / tolerance). Rule: `rolling_choice` in `report.py`, written before the runs finished\n"

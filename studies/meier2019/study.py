@@ -92,6 +92,14 @@ SWEEPS = [
     # Seed 1 is rolling-viscous's run, copied. 4 gamma_0 first: the longer runs.
     ("rolling-viscous-seeds", 3, {"contact.rolling.law": "viscous", "contact.rolling.viscous_coefficient": 2e-4},
      [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+    # The blade's thickness is the other free parameter that moves the end values (blade-thin, below:
+    # 50 um lifts the 4 gamma_0 layer, where the viscous law lowers it), and either default re-runs the
+    # whole study: so both are chosen at once, among the four pairs, on three seeds at both ends
+    # (report.py, default_choice). Runs already made are copied (blade-thin's and blade-thin-4g0's).
+    ("rolling-viscous-blade-thin", 3, {"contact.rolling.law": "viscous", "contact.rolling.viscous_coefficient": 2e-4,
+                                       "blade.thickness": 5e-5},
+     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+    ("blade-thin-seeds", 3, {"blade.thickness": 5e-5}, [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
     # The reservoir's depth (studies/meier2019/README.md): 21,000 particles hold 60 % of the automatic
     # dose; RESERVOIR_PARTICLES (42,000) hold 120 % at gamma 0. 63,000 checks that the layer no longer
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
@@ -133,13 +141,14 @@ ARCHIVED = {"reference-21000"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
-    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
+    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
 # The short half-width runs go before the two 63,000-particle reservoir-depth runs (~2 worker-hours each).
 # The rolling sweeps go early: the issue chooses the rolling default from them, and a new default
 # would re-run the rest.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous-seeds", "rolling-viscous", "rolling-spring",
+             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous-blade-thin", "rolling-viscous-seeds", "blade-thin-seeds",
+             "rolling-viscous", "rolling-spring",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
 
