@@ -143,12 +143,13 @@ ARCHIVED = {"reference-21000"}
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
     "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
-# The short half-width runs go before the two 63,000-particle reservoir-depth runs (~2 worker-hours each).
-# The rolling sweeps go early: the issue chooses the rolling default from them, and a new default
-# would re-run the rest.
+# What can change a default goes first, since a new default re-runs the rest: the rolling sweeps and
+# the rolling/blade pairs (report.py, rolling_choice), then the other suspects for the thin 4 gamma_0
+# layer (dose, settle criterion, the reservoir's depth), then Tier 2; gamma_0-only rolling runs, which
+# cannot change the choice, after the suspects.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
              "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous-blade-thin", "rolling-viscous-seeds", "blade-thin-seeds",
-             "rolling-viscous", "rolling-spring",
+             "dose-2.5-layers", "settle-speed-4g0", "reservoir-depth", "rolling-viscous", "rolling-spring",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
 
