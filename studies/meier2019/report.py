@@ -266,23 +266,23 @@ def statements(runs):
     base = lambda g: pick(runs, "reference-half-width", g)  # noqa: E731  (what a Tier 2 variation changes)
     rows = []
 
-    def add(text, paper, s, verdict, fmt="{:.3f}"):
-        rows.append((text, paper, s.text(fmt), verdict))
+    def add(text, paper, s, verdict, fmt="{:.3f}", calibration=False):
+        rows.append((text + (" [c]" if calibration else ""), paper, s.text(fmt), verdict))
 
     for g, paper, label in ((0, 0.60, "gamma 0"), (4, 0.40, "4 gamma_0")):
         s = stat(ref(g), "phi")
         add(f"<Phi_t>, {label} (t0 = 3 d_max,0, V0)", "almost 60 %" if g == 0 else "below 40 %", s,
-            check(s, lambda x: 0.55 <= x <= 0.60) if g == 0 else check(s, lambda x: x < 0.40))
+            check(s, lambda x: 0.55 <= x <= 0.60) if g == 0 else check(s, lambda x: x < 0.40), calibration=True)
     for g, paper in ((0, 0.90), (4, 0.70)):
         s = stat(ref(g), "t_over_t0")
-        add(f"t / t0, {'gamma 0' if g == 0 else '4 gamma_0'}", f"~{paper:.2f}", s, about(s, paper))
+        add(f"t / t0, {'gamma 0' if g == 0 else '4 gamma_0'}", f"~{paper:.2f}", s, about(s, paper), calibration=True)
     for g, paper in ((0, 0.025), (4, 0.075)):
         s = stat(ref(g), "phi_std")
-        add(f"std Phi_t, {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.3f}", s, about(s, paper), "{:.4f}")
+        add(f"std Phi_t, {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.3f}", s, about(s, paper), "{:.4f}", calibration=True)
     s = stat(ref(0), "z_std")
-    add("std z_int / d_max,0, gamma 0", "~0.20", s, about(s, 0.20))
+    add("std z_int / d_max,0, gamma 0", "~0.20", s, about(s, 0.20), calibration=True)
     s = stat(ref(4), "z_std")
-    add("std z_int / d_max,0, 4 gamma_0", "above 0.60", s, check(s, lambda x: x > 0.60))
+    add("std z_int / d_max,0, 4 gamma_0", "above 0.60", s, check(s, lambda x: x > 0.60), calibration=True)
     for g, paper in ((0, 0.62), (4, 0.54)):
         s = stat(ref(g), "reservoir")
         add(f"packing after settling (reservoir), {'gamma 0' if g == 0 else '4 gamma_0'}", f"{paper:.2f}", s, about(s, paper))
@@ -968,6 +968,9 @@ def main():
         f.write("| the paper states | paper | recoat | verdict |\n|---|---|---|---|\n")
         for text, paper, ours, verdict in rows:
             f.write(f"| {text} | {paper} | {ours} | {verdict} |\n")
+        f.write("\n[c]: a statement the defaults are chosen on, so not an independent test of the model: the surface-profile\n"
+                "cell (12.5 um) on all of these but std Phi_t at gamma 0 (calibrate_profile.py), the rolling law and the blade's\n"
+                "thickness on all eight (results/rolling.md).\n")
     with open(os.path.join(a.results, "sensitivity.md"), "w") as f:
         f.write("Each run against the reference sweep at its gamma and bed width (shift in units of that reference's seed std).\n\n"
                 "| sweep | gamma / gamma_0 | varied | <Phi_t> | t / t0 | std z_int / d_max,0 | std Phi_t |\n"
