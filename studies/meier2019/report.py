@@ -469,15 +469,23 @@ ROLLING_VARIANTS = [("none (reference-half-width)", "reference-half-width", {}),
                     ("spring, mu_R = 0.05", "rolling-spring", {"contact__rolling__friction": 0.05}),
                     ("spring, mu_R = 0.1", "rolling-spring", {"contact__rolling__friction": 0.1}),
                     ("spring, mu_R = 0.2", "rolling-spring", {"contact__rolling__friction": 0.2})]
-# Variants re-run on the reference's three seeds (study.py's rolling-viscous-seeds).
-ROLLING_SEEDED = {"viscous, eta_R = 2e-4 s": ("rolling-viscous-seeds", {})}
-# The rolling law (the one-seed leader) and the blade thickness chosen together: the pair with the
-# smallest summed distance on three seeds becomes the default if it beats the current pair (first)
-# and holds at least as many values. Added on 2026-12-22, before any of the new pairs' runs.
-DEFAULT_PAIRS = [("none, 0.2 mm blade", "reference-half-width", {}),
-                 ("viscous 2e-4 s, 0.2 mm blade", "rolling-viscous-seeds", {}),
-                 ("none, 50 um blade", "blade-thin-seeds", {}),
-                 ("viscous 2e-4 s, 50 um blade", "rolling-viscous-blade-thin", {})]
+# Variants re-run on the reference's three seeds, each with its 50 um blade twin (study.py): the
+# one-seed leader's pair decides, others' are kept as evidence. Spring 0.1 added when its 4 gamma_0
+# run took the one-seed lead (2026-12-22), before either set ran.
+ROLLING_SEEDED = {"viscous, eta_R = 2e-4 s": ("rolling-viscous-seeds", "rolling-viscous-blade-thin"),
+                  "spring, mu_R = 0.1": ("rolling-spring-seeds", "rolling-spring-blade-thin")}
+# The rolling law (the one-seed leader) and the blade thickness chosen together: of the four pairs
+# (none or the leader; 0.2 mm or 50 um blade), on three seeds, the one with the smallest summed
+# distance becomes the default if it beats the current pair and holds at least as many values.
+# Added on 2026-12-22, before any of the new pairs' runs.
+CURRENT_PAIR = ("none, 0.2 mm blade", "reference-half-width")
+THIN_PAIR = ("none, 50 um blade", "blade-thin-seeds")
+
+
+def leader_of(scores):
+    """The one-seed variant with the smallest summed distance, once every variant is scored."""
+    others = [v for v, *_ in ROLLING_VARIANTS[1:]]
+    return min(others, key=lambda v: scores[v][0]) if all(v in scores for v in others) else None
 
 
 def rolling_choice(runs):
@@ -488,10 +496,12 @@ def rolling_choice(runs):
     four metrics at gamma 0, gamma_0 or 4 gamma_0 beyond the "about" tolerance around the reference,
     rolling resistance is immaterial and the default stays none (it costs time); otherwise the default
     is the variant with the smallest summed distance, if that is below none's and it holds at least
-    as many values as none, else none. Amended on 2026-12-22, with 9 of the 15 runs in (before the
-    choice, and towards none, not towards any variant): the leader's comparison with none is made on
-    its three seeds, since none's seeds one at a time strayed from 6.6 to 8.7 and the one-seed lead
-    was 0.1."""
+    as many values as none, else none. Amended on 2026-12-22, with 9 of the 15 runs in and before the
+    choice, in two ways. The leader's comparison with none is made on three seeds, since none's seeds
+    one at a time strayed from 6.6 to 8.7 and the one-seed lead was then 0.1. And the blade's
+    thickness is chosen with the law: of the four pairs (none or the one-seed leader; 0.2 mm or
+    50 um blade), on three seeds, the smallest summed distance becomes the default if it is below
+    the current pair's and holds at least as many values (ROLLING_SEEDED, CURRENT_PAIR, THIN_PAIR)."""
     ref = {g: {k: stat(pick(runs, "reference-half-width", g), k) for k in ("phi", "t_over_t0", "phi_std", "z_std")}
            for g in (0, 1, 4)}
     lines = ["| variant | " + " | ".join(f"{k} {'gamma 0' if g == 0 else '4 gamma_0'} ({kind} {v:g})"
@@ -536,28 +546,20 @@ def rolling_choice(runs):
                         moved.append(f"{label}: {key} at {g:g} gamma_0 ({r.mean:.3f} -> {s.mean:.3f})")
         if score:
             scores[label] = score
-    # The one-seed leader again on the reference's three seeds (ROLLING_SEEDED): picking the best of
-    # five noisy one-seed totals favours a lucky seed, and the same comparison on three seeds undoes that.
-    seeded = {label: row(f"{label}, seeds 1-3", sweep, fields, seeds=3) for label, (sweep, fields) in ROLLING_SEEDED.items()}
-    # Once one value has moved beyond the tolerance, rolling resistance is material whatever the runs
-    # still out say, and only the eight end values decide: the verdict need not wait for gamma_0's.
-    if len(scores) < len(ROLLING_VARIANTS) or (missing and not moved):
+    # Stage 1, one seed per variant: is rolling resistance material, and which variant leads? Once
+    # one value has moved beyond the tolerance it is material whatever the runs still out say, and
+    # only the eight end values rank the variants: the verdict need not wait for gamma_0's.
+    none = scores.get(ROLLING_VARIANTS[0][0])
+    leader = leader_of(scores)
+    if leader is None or (missing and not moved):
         verdict = f"waiting for runs ({missing} variant values not in yet)"
     elif not moved:
-        verdict = "no variant moves any metric beyond the tolerance: rolling resistance is immaterial here, the default stays none"
+        verdict = "no variant moves any metric beyond the tolerance: rolling resistance is immaterial here, the law stays none"
+        leader = None
     else:
-        none = scores[ROLLING_VARIANTS[0][0]]
-        best = min((v for v in scores if v != ROLLING_VARIANTS[0][0]), key=lambda v: scores[v][0])
-        one_seed = f"best one-seed variant {best}: {scores[best][0]:.1f}, holds {scores[best][1]}; none: {none[0]:.1f}, holds {none[1]}"
-        if best not in seeded:
-            verdict = f"waiting for seeds 2-3 of the leader ({one_seed}; add it to ROLLING_SEEDED and study.py)"
-        elif seeded[best] is None:
-            verdict = f"waiting for seeds 2-3 of the leader ({one_seed})"
-        else:
-            total, held = seeded[best]
-            pick_it = total < none[0] and held >= none[1]
-            verdict = (f"default: {best}" if pick_it else "the default stays none") + \
-                f" (on three seeds {best}: {total:.1f}, holds {held}; {one_seed})"
+        verdict = (f"one-seed leader: {leader} ({scores[leader][0]:.1f}, holds {scores[leader][1]}; none: {none[0]:.1f}, "
+                   f"holds {none[1]}); picking the best of five noisy one-seed sums favours a lucky seed, so the choice "
+                   "is made on three seeds, below")
     # How far one seed's summed distance strays: each variant has one seed, none has three.
     per_seed = []
     for seed in (1, 2, 3):
@@ -567,19 +569,29 @@ def rolling_choice(runs):
             per_seed.append(sum(distance(st.mean, key, g, value, kind)[0] for st, key, g, value, kind in got))
     noise = ("None's seeds one at a time (what one seed's summed distance can stray): "
              + ", ".join(f"{d:.1f}" for d in per_seed) + ".\n\n") if per_seed else ""
-    # The rolling law and the blade's thickness together (DEFAULT_PAIRS), each pair on three seeds:
-    # both are free in the paper, both move the end values, and either new default re-runs the study.
+    # The rolling law and the blade's thickness together, each pair on three seeds: both are free in
+    # the paper, both move the end values, and either new default re-runs the study.
     lines.extend(["", "Rolling law and blade thickness together, each pair on seeds 1-3 (the current defaults first):", "",
                   lines[0], lines[1]])
-    pairs = {label: row(label, sweep, fields, seeds=3) for label, sweep, fields in DEFAULT_PAIRS}
-    current = pairs[DEFAULT_PAIRS[0][0]]
-    if any(v is None for v in pairs.values()):
-        joint = f"waiting for runs ({sum(v is None for v in pairs.values())} of {len(pairs)} pairs not complete)"
+    pairs = {CURRENT_PAIR[0]: row(*CURRENT_PAIR, {}, seeds=3), THIN_PAIR[0]: row(*THIN_PAIR, {}, seeds=3)}
+    for label, (seeds_sweep, thin_sweep) in ROLLING_SEEDED.items():
+        pairs[f"{label}, 0.2 mm blade"] = row(f"{label}, 0.2 mm blade", seeds_sweep, {}, seeds=3)
+        pairs[f"{label}, 50 um blade"] = row(f"{label}, 50 um blade", thin_sweep, {}, seeds=3)
+    immaterial = verdict.startswith("no variant")
+    if leader is None and not immaterial:
+        joint = "waiting for the one-seed runs (the leader's pairs decide)"
+    elif leader is not None and leader not in ROLLING_SEEDED:
+        joint = f"waiting: the one-seed leader {leader} has no three-seed sets yet (add them to ROLLING_SEEDED and study.py)"
     else:
-        best_pair = min(pairs, key=lambda v: pairs[v][0])
-        won = best_pair != DEFAULT_PAIRS[0][0] and pairs[best_pair][0] < current[0] and pairs[best_pair][1] >= current[1]
-        joint = (f"defaults: {best_pair}" if won else f"the defaults stay {DEFAULT_PAIRS[0][0]}") + \
-            f" (best pair {best_pair}: {pairs[best_pair][0]:.1f}, holds {pairs[best_pair][1]}; current: {current[0]:.1f}, holds {current[1]})"
+        candidates = [CURRENT_PAIR[0], THIN_PAIR[0]] + ([f"{leader}, 0.2 mm blade", f"{leader}, 50 um blade"] if leader else [])
+        if any(pairs[c] is None for c in candidates):
+            joint = f"waiting for runs ({sum(pairs[c] is None for c in candidates)} of the {len(candidates)} pairs not complete)"
+        else:
+            current = pairs[CURRENT_PAIR[0]]
+            best_pair = min(candidates, key=lambda v: pairs[v][0])
+            won = best_pair != CURRENT_PAIR[0] and pairs[best_pair][0] < current[0] and pairs[best_pair][1] >= current[1]
+            joint = (f"defaults: {best_pair}" if won else f"the defaults stay {CURRENT_PAIR[0]}") + \
+                f" (best pair {best_pair}: {pairs[best_pair][0]:.1f}, holds {pairs[best_pair][1]}; current: {current[0]:.1f}, holds {current[1]})"
     verdict += f"**\n\n**Together: {joint}"
     return ("Rolling resistance against the paper's values at both ends (t0 = 3 d_max,0, V0, half width; one seed per\n"
             "variant, the reference's three, and the one-seed leader again on three; in brackets the distance:\n"

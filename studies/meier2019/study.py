@@ -100,6 +100,11 @@ SWEEPS = [
                                        "blade.thickness": 5e-5},
      [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
     ("blade-thin-seeds", 3, {"blade.thickness": 5e-5}, [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+    # The same two sets for spring mu_R = 0.1, which took the one-seed lead at its 4 gamma_0 run (6.8).
+    ("rolling-spring-seeds", 3, {"contact.rolling.law": "spring", "contact.rolling.friction": 0.1},
+     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+    ("rolling-spring-blade-thin", 3, {"contact.rolling.law": "spring", "contact.rolling.friction": 0.1, "blade.thickness": 5e-5},
+     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
     # The reservoir's depth (studies/meier2019/README.md): 21,000 particles hold 60 % of the automatic
     # dose; RESERVOIR_PARTICLES (42,000) hold 120 % at gamma 0. 63,000 checks that the layer no longer
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
@@ -141,14 +146,16 @@ ARCHIVED = {"reference-21000"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
-    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
+    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds", "rolling-spring-seeds",
+    "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
 # What can change a default goes first, since a new default re-runs the rest: the rolling sweeps and
 # the rolling/blade pairs (report.py, rolling_choice), then the other suspects for the thin 4 gamma_0
 # layer (dose, settle criterion, the reservoir's depth), then Tier 2; gamma_0-only rolling runs, which
 # cannot change the choice, after the suspects.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "rolling-viscous-blade-thin", "rolling-viscous-seeds", "blade-thin-seeds",
+             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "blade-thin-seeds", "rolling-spring-seeds", "rolling-spring-blade-thin",
+             "rolling-viscous-seeds", "rolling-viscous-blade-thin",
              "dose-2.5-layers", "settle-speed-4g0", "reservoir-depth", "rolling-viscous", "rolling-spring",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
