@@ -70,9 +70,10 @@ for sha in new:
     shutil.rmtree(os.path.join(study.RUNS, sha))
 print("reuse: 12 runs copied under the new sweep's name, the never-run seed left to run")
 PY
-# pin_sleep_off.py (sleeping became the recoating default): a kept recoating run that does not name
-# sleeping gets `enabled: false` in its spec and moves to that spec's hash; packing runs and runs that
-# name it stay; a second pass moves nothing.
+# pin_defaults.py (a recoating default changed; first, sleeping): a kept recoating run that does not
+# name sleeping gets `enabled: false` in its spec and moves to that spec's hash; packing runs and runs
+# that name it stay; a second pass moves nothing. Then two nested fields at once, one of them named
+# by a run already, which keeps its own value and gains the other.
 /usr/bin/python3 - "$root/studies/meier2019" "$tmp/results" "$tmp/pin" <<'PY'
 import hashlib, json, os, shutil, subprocess, sys
 here, res, pin = sys.argv[1:4]
@@ -91,8 +92,9 @@ named = study.spec_hash(spec)
 open(os.path.join(runs, named, "spec.json"), "w", encoding="utf-8").write(study.canonical(spec))
 # A copy study.py had not finished (SHA.part) is not a run: left as it is.
 shutil.copytree(os.path.join(runs, named), os.path.join(runs, named + ".part"))
-out = subprocess.run([sys.executable, os.path.join(here, "pin_sleep_off.py"), "--results", pin], capture_output=True, text=True, check=True).stdout
-assert out.splitlines()[-1] == "pin_sleep_off: 11 runs moved", out
+pin_sleep = [sys.executable, os.path.join(here, "pin_defaults.py"), "--set", "numerics.sleep.enabled=false", "--results", pin]
+out = subprocess.run(pin_sleep, capture_output=True, text=True, check=True).stdout
+assert out.splitlines()[-1] == "pin_defaults: 11 runs moved", out
 after = set(os.listdir(runs))
 assert len(after) == 25 and named in after and named + ".part" in after and {s for s, k in kind.items() if k == "packing"} <= after, after
 for sha in after - {named + ".part"}:
@@ -103,9 +105,26 @@ for sha in after - {named + ".part"}:
         assert s["numerics"]["sleep"] == {"enabled": False}, s
         job = json.load(open(os.path.join(runs, sha, "job.json")))
         assert job["spec_hash"] == sha and job["submitted_spec_hash"] in kind, job
-out = subprocess.run([sys.executable, os.path.join(here, "pin_sleep_off.py"), "--results", pin], capture_output=True, text=True, check=True).stdout
-assert out.splitlines()[-1] == "pin_sleep_off: 0 runs moved" and set(os.listdir(runs)) == after, out
-print("pin_sleep_off: 11 recoating runs re-keyed, packing runs and a run naming sleeping kept")
+out = subprocess.run(pin_sleep, capture_output=True, text=True, check=True).stdout
+assert out.splitlines()[-1] == "pin_defaults: 0 runs moved" and set(os.listdir(runs)) == after, out
+spec = json.load(open(os.path.join(runs, named, "spec.json")))
+spec.setdefault("contact", {})["rolling"] = {"law": "spring"}
+spring = study.spec_hash(spec)
+os.rename(os.path.join(runs, named), os.path.join(runs, spring))
+open(os.path.join(runs, spring, "spec.json"), "w", encoding="utf-8").write(study.canonical(spec))
+pin_two = [sys.executable, os.path.join(here, "pin_defaults.py"), "--set", 'contact.rolling.law="none"',
+           "--set", "blade.thickness=0.0002", "--results", pin]
+out = subprocess.run(pin_two, capture_output=True, text=True, check=True).stdout
+assert out.splitlines()[-1] == "pin_defaults: 12 runs moved", out
+for sha in set(os.listdir(runs)) - {named + ".part"}:
+    s = json.load(open(os.path.join(runs, sha, "spec.json")))
+    if s.get("kind", "recoating") == "recoating":
+        law = "spring" if s["numerics"]["sleep"] == {"enabled": True} else "none"
+        assert s["contact"]["rolling"]["law"] == law and s["blade"]["thickness"] == 0.0002, s
+bad = subprocess.run([sys.executable, os.path.join(here, "pin_defaults.py"), "--set", "contact.rolling.law=none", "--results", pin],
+                     capture_output=True, text=True)
+assert bad.returncode == 2 and "contact.rolling.law" in bad.stderr and "not JSON" in bad.stderr, bad.stderr
+print("pin_defaults: 11 recoating runs re-keyed for sleeping, then 12 for two nested fields; packing runs and named fields kept")
 PY
 # The report rebuilds its tables and figures from the saved runs alone.
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" \
