@@ -596,7 +596,7 @@ def rolling_choice(runs):
     return ("Rolling resistance against the paper's values at both ends (t0 = 3 d_max,0, V0, half width; one seed per\n"
             "variant, the reference's three, and the one-seed leader again on three; in brackets the distance:\n"
             "|ours - paper| / tolerance). Rule: `rolling_choice` in `report.py`, written before the runs finished\n"
-            "(its one amendment, the leader's three seeds, before the choice).\n\n" + "\n".join(lines) + "\n\n"
+            "(its two amendments, three seeds and the blade with the law, before the choice).\n\n" + "\n".join(lines) + "\n\n"
             + ("Moved beyond the tolerance: " + "; ".join(moved) + "\n\n" if moved else "") + noise + f"**{verdict}**\n")
 
 

@@ -100,7 +100,8 @@ SWEEPS = [
                                        "blade.thickness": 5e-5},
      [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
     ("blade-thin-seeds", 3, {"blade.thickness": 5e-5}, [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
-    # The same two sets for spring mu_R = 0.1, which took the one-seed lead at its 4 gamma_0 run (6.8).
+    # The same two sets for spring mu_R = 0.1, which took the one-seed lead at its 4 gamma_0 run (6.8)
+    # and kept it once spring 0.2 was in (8.1): the spring's sets decide, the viscous ones are evidence.
     ("rolling-spring-seeds", 3, {"contact.rolling.law": "spring", "contact.rolling.friction": 0.1},
      [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
     ("rolling-spring-blade-thin", 3, {"contact.rolling.law": "spring", "contact.rolling.friction": 0.1, "blade.thickness": 5e-5},
@@ -155,8 +156,8 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
 # cannot change the choice, after the suspects.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
              "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "blade-thin-seeds", "rolling-spring-seeds", "rolling-spring-blade-thin",
-             "rolling-viscous-seeds", "rolling-viscous-blade-thin",
-             "dose-2.5-layers", "settle-speed-4g0", "reservoir-depth", "rolling-viscous", "rolling-spring",
+             "dose-2.5-layers", "settle-speed-4g0", "reservoir-depth", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
+             "rolling-viscous", "rolling-spring",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
 
