@@ -33,6 +33,16 @@ def set_path(doc, path, value):
     node[keys[-1]] = value
 
 
+def get_path(doc, path, default=None):
+    """The value at a dotted spec path, or default where the spec does not name it."""
+    node = doc
+    for k in path.split("."):
+        if not isinstance(node, dict) or k not in node:
+            return default
+        node = node[k]
+    return node
+
+
 def parse_run(text):
     name, _, rest = text.partition("=")
     parts = rest.split(",")

@@ -23,15 +23,14 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from study import canonical, set_path, spec_hash  # noqa: E402  (the study's one hash and setter of a spec)
+from run_local import get_path  # noqa: E402  (on the path once study is imported)
+
+
+_ABSENT = object()
 
 
 def named(spec, path):
-    node = spec
-    for key in path.split("."):
-        if not isinstance(node, dict) or key not in node:
-            return False
-        node = node[key]
-    return True
+    return get_path(spec, path, _ABSENT) is not _ABSENT
 
 
 def pinned(spec, fields):

@@ -41,6 +41,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from calibrate_profile import measure  # noqa: E402  (re-measures a kept run with `recoat analyze`)
 from study import DEEP_BED, GAMMA0, HALF_WIDTH, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from run_local import get_path as get  # noqa: E402  (one reader of a dotted spec path; on the path once study is imported)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
 FIELDS = ["kind", "contact.surface_energy", "powder.seed", "contact.friction", "contact.restitution", "contact.stiffness",
@@ -49,13 +50,6 @@ FIELDS = ["kind", "contact.surface_energy", "powder.seed", "contact.friction", "
           "process.settle_speed"]
 
 
-def get(doc, path, default=None):
-    node = doc
-    for k in path.split("."):
-        if not isinstance(node, dict) or k not in node:
-            return default
-        node = node[k]
-    return node
 
 
 def load(results):
