@@ -53,6 +53,10 @@ def gammas(values):
 HALF_WIDTH = 0.5e-3  # [m]
 
 
+# The choice of a default is made on these: 4 gamma_0 (the longer runs) first, then gamma 0.
+BOTH_ENDS_THREE_SEEDS = [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]
+
+
 # name, tier, base spec changes, --vary arguments[, base spec]. The base is examples/paper-reference.json
 # (or --base) unless a fifth entry names another. Tier 1 and 2 are the paper's runs; tier 3 the
 # sensitivities the paper leaves open (rolling resistance) and the suspects for the 4 gamma_0 height.
@@ -91,21 +95,21 @@ SWEEPS = [
     # the lead over none was 0.1, so the choice is made on three seeds (report.py, rolling_choice).
     # Seed 1 is rolling-viscous's run, copied. 4 gamma_0 first: the longer runs.
     ("rolling-viscous-seeds", 3, {"contact.rolling.law": "viscous", "contact.rolling.viscous_coefficient": 2e-4},
-     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+     BOTH_ENDS_THREE_SEEDS),
     # The blade's thickness is the other free parameter that moves the end values (blade-thin, below:
     # 50 um lifts the 4 gamma_0 layer, where the viscous law lowers it), and either default re-runs the
     # whole study: so both are chosen at once, among the four pairs, on three seeds at both ends
-    # (report.py, default_choice). Runs already made are copied (blade-thin's and blade-thin-4g0's).
+    # (report.py, rolling_choice). Runs already made are copied (blade-thin's and blade-thin-4g0's).
     ("rolling-viscous-blade-thin", 3, {"contact.rolling.law": "viscous", "contact.rolling.viscous_coefficient": 2e-4,
                                        "blade.thickness": 5e-5},
-     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
-    ("blade-thin-seeds", 3, {"blade.thickness": 5e-5}, [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+     BOTH_ENDS_THREE_SEEDS),
+    ("blade-thin-seeds", 3, {"blade.thickness": 5e-5}, BOTH_ENDS_THREE_SEEDS),
     # The same two sets for spring mu_R = 0.1, which took the one-seed lead at its 4 gamma_0 run (6.8)
     # and kept it once spring 0.2 was in (8.1): the spring's sets decide, the viscous ones are evidence.
     ("rolling-spring-seeds", 3, {"contact.rolling.law": "spring", "contact.rolling.friction": 0.1},
-     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+     BOTH_ENDS_THREE_SEEDS),
     ("rolling-spring-blade-thin", 3, {"contact.rolling.law": "spring", "contact.rolling.friction": 0.1, "blade.thickness": 5e-5},
-     [("contact.surface_energy", gammas([4 * GAMMA0, 0.0])), ("powder.seed", "1,2,3")]),
+     BOTH_ENDS_THREE_SEEDS),
     # The reservoir's depth (studies/meier2019/README.md): 21,000 particles hold 60 % of the automatic
     # dose; RESERVOIR_PARTICLES (42,000) hold 120 % at gamma 0. 63,000 checks that the layer no longer
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
@@ -147,19 +151,20 @@ ARCHIVED = {"reference-21000"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
-    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds", "rolling-spring-seeds",
-    "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
+    "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
+    "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
 
 # What can change a default goes first, since a new default re-runs the rest: the rolling sweeps and
 # the rolling/blade pairs (report.py, rolling_choice), then the other suspects for the thin 4 gamma_0
 # layer (dose, settle criterion, the reservoir's depth), then Tier 2; gamma_0-only rolling runs, which
 # cannot change the choice, after the suspects.
 RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x", "blade-thin-seeds", "rolling-spring-seeds", "rolling-spring-blade-thin",
+             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x",
+             "blade-thin-seeds", "rolling-spring-seeds", "rolling-spring-blade-thin",
              "dose-2.5-layers", "settle-speed-4g0", "reservoir-depth", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
              "rolling-viscous", "rolling-spring",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
-             "substrate-g0", "substrate-0.25g0", "substrate-0", "reservoir-depth", "settle-speed-4g0"]
+             "substrate-g0", "substrate-0.25g0", "substrate-0"]
 
 
 def flatten(j, prefix, out):
