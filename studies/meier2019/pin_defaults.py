@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
 """Re-keys the study's kept recoating runs when a recoating default changes.
 
-    python3 studies/meier2019/pin_defaults.py --set PATH=JSON [--set ...] [--results DIR] [--dry-run]
+    python3 studies/meier2019/pin_defaults.py --set PATH=JSON [--set ...] [--kind KIND ...] [--results DIR] [--dry-run]
     python3 studies/meier2019/pin_defaults.py --set numerics.sleep.enabled=false   # 2026-12-21
+    python3 studies/meier2019/pin_defaults.py --set 'contact.rolling.law="none"' --kind recoating --kind packing   # 2026-12-22
 
 A kept run whose spec does not name a field ran with the default of its day. When that default
 changes, the spec would mean other physics, and worse, a new run at the new default would have the
 same spec and hash, so the study would take the old run for it. So each recoating run that does
 not name PATH gets PATH = the old default (the JSON value given), which is what it ran with, and
 its folder moves to the new spec's SHA-256 (job.json keeps the first one as `submitted_spec_hash`).
-Packing runs are left alone, and so are specs that name PATH already. Running it again changes
+Only recoating runs are pinned unless --kind names the kinds whose default changed (the packing
+kind shares the contact law's), and specs that name PATH already are left alone. Running it again changes
 nothing. Stop the study's server first, and start the next one on a new data folder: a server that
 still holds the old jobs would save them again under their old hashes (study.py, collect()).
 First used when sleeping became the recoating default (`numerics.sleep.enabled=false`).
@@ -33,10 +35,10 @@ def named(spec, path):
     return get_path(spec, path, _ABSENT) is not _ABSENT
 
 
-def pinned(spec, fields):
+def pinned(spec, fields, kinds=("recoating",)):
     """The spec with each of fields (path, old default) it does not name written in, or None when it
-    needs no change."""
-    if spec.get("kind", "recoating") != "recoating":
+    needs no change (or is of none of kinds)."""
+    if spec.get("kind", "recoating") not in kinds:
         return None
     missing = [(path, value) for path, value in fields if not named(spec, path)]
     if not missing:
@@ -62,6 +64,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--set", type=field, action="append", required=True, metavar="PATH=JSON",
                     help="a recoating default that changed, with the value the kept runs ran with")
+    ap.add_argument("--kind", action="append", choices=["recoating", "packing"],
+                    help="a spec kind whose default changed (repeatable; default: recoating)")
     ap.add_argument("--results", default=os.path.join(HERE, "results"))
     ap.add_argument("--dry-run", action="store_true")
     a = ap.parse_args()
@@ -72,7 +76,7 @@ def main():
         # A run folder is named by its hash; SHA.part is a copy study.py had not finished.
         if not re.fullmatch(r"[0-9a-f]{64}", sha) or not os.path.exists(os.path.join(folder, "metrics.json")):
             continue
-        spec = pinned(json.load(open(os.path.join(folder, "spec.json"))), a.set)
+        spec = pinned(json.load(open(os.path.join(folder, "spec.json"))), a.set, a.kind or ["recoating"])
         if spec is None:
             continue
         new = spec_hash(spec)

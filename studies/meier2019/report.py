@@ -40,7 +40,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from calibrate_profile import measure  # noqa: E402  (re-measures a kept run with `recoat analyze`)
-from study import DEEP_BED, GAMMA0, HALF_WIDTH, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from study import DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 from run_local import get_path as get  # noqa: E402  (one reader of a dotted spec path; on the path once study is imported)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
@@ -190,9 +190,10 @@ def check(s, ok):
 
 def reference_for(run):
     """The reference sweep a run is compared with: the one at its bed width (study.py: Tier 2 and the
-    rolling sweeps run at half width, against `reference-half-width`)."""
+    rolling sweeps run at half width, against `reference-half-width`), and on its base (the sweeps
+    kept from before the rolling default, study.NO_ROLLING, against the reference as it ran then)."""
     half = abs(get(run["spec"], "bed.width", 1e-3) - HALF_WIDTH) < 1e-12
-    return "reference-half-width" if half else "reference"
+    return ("reference-half-width" if half else "reference") + ("-none" if run["sweep"] in NO_ROLLING else "")
 
 
 MONOLAYER_BARE = 1 - math.pi / (2 * math.sqrt(3))  # the substrate a dense single layer of equal spheres leaves bare
@@ -457,7 +458,7 @@ def sensitivity(runs):
 ROLLING_TARGETS = [("phi", 0, 0.60, "about"), ("phi", 4, 0.40, "below"), ("t_over_t0", 0, 0.90, "about"),
                    ("t_over_t0", 4, 0.70, "about"), ("phi_std", 0, 0.025, "about"), ("phi_std", 4, 0.075, "about"),
                    ("z_std", 0, 0.20, "about"), ("z_std", 4, 0.60, "above")]
-ROLLING_VARIANTS = [("none (reference-half-width)", "reference-half-width", {}),
+ROLLING_VARIANTS = [("none (reference-half-width-none)", "reference-half-width-none", {}),
                     ("viscous, eta_R = 2e-4 s", "rolling-viscous", {"contact__rolling__viscous_coefficient": 2e-4}),
                     ("viscous, eta_R = 6e-4 s", "rolling-viscous", {"contact__rolling__viscous_coefficient": 6e-4}),
                     ("spring, mu_R = 0.05", "rolling-spring", {"contact__rolling__friction": 0.05}),
@@ -472,7 +473,7 @@ ROLLING_SEEDED = {"viscous, eta_R = 2e-4 s": ("rolling-viscous-seeds", "rolling-
 # (none or the leader; 0.2 mm or 50 um blade), on three seeds, the one with the smallest summed
 # distance becomes the default if it beats the current pair and holds at least as many values.
 # Added on 2026-12-22, before any of the new pairs' runs.
-CURRENT_PAIR = ("none, 0.2 mm blade", "reference-half-width")
+CURRENT_PAIR = ("none, 0.2 mm blade", "reference-half-width-none")
 THIN_PAIR = ("none, 50 um blade", "blade-thin-seeds")
 
 
@@ -496,7 +497,7 @@ def rolling_choice(runs):
     thickness is chosen with the law: of the four pairs (none or the one-seed leader; 0.2 mm or
     50 um blade), on three seeds, the smallest summed distance becomes the default if it is below
     the current pair's and holds at least as many values (ROLLING_SEEDED, CURRENT_PAIR, THIN_PAIR)."""
-    ref = {g: {k: stat(pick(runs, "reference-half-width", g), k) for k in ("phi", "t_over_t0", "phi_std", "z_std")}
+    ref = {g: {k: stat(pick(runs, CURRENT_PAIR[1], g), k) for k in ("phi", "t_over_t0", "phi_std", "z_std")}
            for g in (0, 1, 4)}
     lines = ["| variant | " + " | ".join(f"{k} {'gamma 0' if g == 0 else '4 gamma_0'} ({kind} {v:g})"
                                           for k, g, v, kind in ROLLING_TARGETS) + " | summed distance | holds |",
@@ -530,7 +531,7 @@ def rolling_choice(runs):
     scores, missing, moved = {}, 0, []
     for label, sweep, fields in ROLLING_VARIANTS:
         score = row(label, sweep, fields)
-        if sweep != "reference-half-width":
+        if sweep != CURRENT_PAIR[1]:
             for g in (0, 1, 4):
                 for key in ("phi", "t_over_t0", "phi_std", "z_std"):
                     s, r = stat(pick(runs, sweep, g, **fields), key), ref[g][key]
@@ -557,7 +558,7 @@ def rolling_choice(runs):
     # How far one seed's summed distance strays: each variant has one seed, none has three.
     per_seed = []
     for seed in (1, 2, 3):
-        got = [(stat([r for r in pick(runs, "reference-half-width", g) if get(r["spec"], "powder.seed", 0) == seed], key),
+        got = [(stat([r for r in pick(runs, CURRENT_PAIR[1], g) if get(r["spec"], "powder.seed", 0) == seed], key),
                 key, g, value, kind) for key, g, value, kind in ROLLING_TARGETS]
         if all(st.n for st, *_ in got):
             per_seed.append(sum(distance(st.mean, key, g, value, kind)[0] for st, key, g, value, kind in got))
@@ -615,7 +616,7 @@ def clean_wall(run, intervals):
 
 
 def sleep_pairs(runs, intervals=()):
-    """Issue 16, lever 5: each `sleep-on` run against its twin in `reference` (same gamma and seed, both
+    """Issue 16, lever 5: each `sleep-on` run against its twin in `reference-none` (same gamma, seed and base, both
     1 thread beside one other study job). Returns the markdown of the per-seed pairs and of the bias
     (mean paired difference +- its standard error) against the seed spread of the reference at that gamma."""
     keys = (("phi", "<Phi_t>", "{:+.4f}"), ("phi_std", "std Phi_t", "{:+.4f}"), ("t_over_t0", "t / t0", "{:+.3f}"),
@@ -625,17 +626,17 @@ def sleep_pairs(runs, intervals=()):
         return sum(s.get("forces", 0.0) for s in r["metrics"]["run"].get("stages", []))
 
     groups = {}
-    same_work = [r["wall_time"] for r in pick(runs, "reference", 1.0)]
+    same_work = [r["wall_time"] for r in pick(runs, "reference-none", 1.0)]
     spread = (f"the reference's gamma_0 runs took from {min(same_work):,.0f} to {max(same_work):,.0f} s, depending "
               "on what ran beside them" if len(same_work) > 1 else "they depend on what runs beside them")
-    out = ["Sleep on against off, paired per seed (the `sleep-on` sweep against `reference`; 1 thread each, "
+    out = ["Sleep on against off, paired per seed (the `sleep-on` sweep against `reference-none`, both without rolling resistance; 1 thread each, "
            f"each beside one other study job). The wall times here do not measure sleeping's speed ({spread}); "
            "it is measured idle in `bench/results/paper-sleep-42000/`.\n",
            "| gamma / gamma_0 | seed | steps on / off | wall on / off [s] | forces on / off [s] | on / off (wall) |"
            + "".join(f" {label} on / off |" for _, label, _ in keys),
            "|---|---|---|---|---|---|" + "---|" * len(keys)]
     for on in sorted(pick(runs, "sleep-on"), key=lambda r: (r["gamma"], r["seed"])):
-        twins = [r for r in pick(runs, "reference", on["gamma"]) if r["seed"] == on["seed"]]
+        twins = [r for r in pick(runs, "reference-none", on["gamma"]) if r["seed"] == on["seed"]]
         if not twins:
             continue
         off = twins[0]
@@ -659,7 +660,7 @@ def sleep_pairs(runs, intervals=()):
         ratio = f"{statistics.mean(ratios):.3f} ({len(ratios)})" if ratios else "- (none clean)"
         for k, label, fmt in keys:
             diffs = [on[k] - off[k] for on, off, _ in pairs]
-            floor = Stat([r[k] for r in pick(runs, "reference", g)]).sd  # every reference seed, not only the paired ones
+            floor = Stat([r[k] for r in pick(runs, "reference-none", g)]).sd  # every reference seed, not only the paired ones
             arm_on = Stat([on[k] for on, _, _ in pairs]).sd
             pooled = ((floor ** 2 + arm_on ** 2) / 2) ** 0.5 if len(pairs) > 1 else float("nan")
             bias = statistics.mean(diffs)
@@ -695,7 +696,7 @@ def layer_along_x(run, strip=0.25e-3):
 
 
 def along_x(runs, outdir, plt):
-    groups = [("reference-21000", None, "21,000 particles"), ("reference", None, "42,000 particles (reference)"),
+    groups = [("reference-21000", None, "21,000 particles"), ("reference-none", None, "42,000 particles (reference)"),
               ("reservoir-depth", 63000, "63,000 particles")]
     fig, axes = plt.subplots(1, 3, figsize=(15, 3.6), sharey=True, sharex=True)
     drawn = False
@@ -717,7 +718,7 @@ def along_x(runs, outdir, plt):
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     axes[0].set_ylabel("powder volume per area / t0")
-    made = [save(fig, outdir, "along-x", "The layer along the bed, in 0.25 mm strips (each sphere whole in its centre's strip)")] if drawn else []
+    made = [save(fig, outdir, "along-x", "The layer along the bed, in 0.25 mm strips (each sphere whole in its centre's strip; no rolling resistance)")] if drawn else []
     plt.close(fig)
     return made
 
@@ -854,9 +855,9 @@ def figures(runs, outdir):
         "layer-thickness": [("layer-thickness", f"t0 = {k} d_max,0", {"bed__nominal_thickness": k * D_MAX0}) for k in (1, 2)]
         + [ref, ("layer-thickness-4dmax", "t0 = 4 d_max,0 (28,000 particles)", {})],
         "blade-speed": [ref, ("blade-speed-10x", "10 V0", {"contact__friction": 0.4}), ("blade-speed-10x", "10 V0, 2 mu", {"contact__friction": 0.8})],
-        # Tier 3 beside the paper's pair: the blade's thickness, which the paper does not give (ours 0.2 mm).
-        "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {}), ("blade-thin", "50 um blade", {}),
-                           ("blade-thin-4g0", "50 um blade", {}), ("blade-thin-no-adhesion-4g0", "50 um blade, gamma_B = 0", {})],
+        # The paper's pair. The 50 um blade runs, from before the rolling default, are in
+        # results/rolling.md and sensitivity.md against the reference of their day.
+        "blade-adhesion": [ref, ("blade-no-adhesion", "gamma_B = 0", {})],
     }
     made = []
     for name, lines in list(groups.items()) + [("substrate", None)]:

@@ -115,6 +115,10 @@ SWEEPS = [
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
     ("reservoir-depth", 3, {}, [("powder.particles", "42000,63000"), ("contact.surface_energy", gammas([0.0, GAMMA0, 4 * GAMMA0]))]),
     ("reference-21000", 3, {"powder.particles": 21000}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
+    # The reference as it ran without rolling resistance (the default until 2026-12-22): the
+    # baseline of the rolling choice (report.py, rolling_choice) and of the sweeps kept from then.
+    ("reference-none", 3, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
+    ("reference-half-width-none", 3, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
     # The dose, the last suspect for the thin 4 gamma_0 layer: the paper gives only "a defined amount";
     # ours is 1.5 layer volumes. 2.5 takes a deeper reservoir to hold it (63,000 at full width).
@@ -145,26 +149,36 @@ RESERVOIR_PARTICLES = 42000
 # Sleeping stays off, as the study began (the recoating default since 2026-12-21 is on): its runs
 # stay comparable with each other and with the runs kept from before. `sleep-on` measures what
 # the default's sleeping changes (results/sleep.md: no bias beyond 0.82 of the seed spread).
-BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False}
+# The rolling law is the default's since 2026-12-22 (spring, mu_R = 0.1: report.py, rolling_choice),
+# named here so that a spec says which law it ran with whatever the default of the day.
+BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False,
+                "contact.rolling.law": "spring", "contact.rolling.friction": 0.1}
+# The base until 2026-12-22, without rolling resistance, of the sweeps kept from then as evidence:
+# the rolling choice itself, sleeping's cost and the reservoir's depth (none of them re-run).
+NO_ROLLING_BASE = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False, "contact.rolling.law": "none"}
+NO_ROLLING = {"rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
+              "rolling-spring-seeds", "rolling-spring-blade-thin", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
+              "sleep-on", "reservoir-depth", "reference-21000", "reference-none", "reference-half-width-none"}
 # Sweeps that are reported but never submitted: runs kept from before a base change.
-ARCHIVED = {"reference-21000"}
+ARCHIVED = {"reference-21000", "reference-none", "reference-half-width-none"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
     "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
-    "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0"}
+    "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
+    "reference-half-width-none"}
 
-# What can change a default goes first, since a new default re-runs the rest: the rolling sweeps and
-# the rolling/blade pairs (report.py, rolling_choice), then the other suspects for the thin 4 gamma_0
-# layer (dose, settle criterion, the reservoir's depth), then Tier 2; gamma_0-only rolling runs, which
-# cannot change the choice, after the suspects.
-RUN_FIRST = ["reference", "sleep-on", "reference-half-width", "layer-thickness", "layer-thickness-4dmax",
-             "blade-no-adhesion", "substrate-4g0", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0", "blade-speed-10x",
-             "blade-thin-seeds", "rolling-spring-seeds", "rolling-spring-blade-thin",
-             "dose-2.5-layers", "settle-speed-4g0", "reservoir-depth", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
-             "rolling-viscous", "rolling-spring",
+# What can change a default goes first, since a new default re-runs the rest. The rolling law did
+# on 2026-12-22, so the study re-runs: the half-width reference (the suspects' baseline, 6 of its
+# runs copied from rolling-spring-seeds), the last suspects for the thin 4 gamma_0 layer (dose,
+# settle criterion), Tier 1, Tier 2; then the evidence runs still missing from before the change.
+RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference", "settle-speed-4g0",
+             "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0", "blade-speed-10x",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
-             "substrate-g0", "substrate-0.25g0", "substrate-0"]
+             "substrate-g0", "substrate-0.25g0", "substrate-0", "bulk-packing",
+             "reservoir-depth", "rolling-spring-blade-thin", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
+             "rolling-viscous", "rolling-spring", "sleep-on", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
+             "blade-thin-seeds", "rolling-spring-seeds"]
 
 
 def flatten(j, prefix, out):
@@ -288,15 +302,15 @@ def collect(server, stop):
 
 def sweep_base(entry, base_file=REFERENCE, deep_bed=DEEP_BED):
     """The spec a sweep varies: its base file (the reference, or the deep bed for bulk-packing) with
-    BASE_CHANGES (for the reference only: a --base of one's own, e.g. the tests' tiny spec, is taken
-    as it is), then the sweep's changes, at HALF_WIDTH for the sweeps AT_HALF_WIDTH, named meier2019-NAME."""
+    BASE_CHANGES, or NO_ROLLING_BASE for the sweeps kept from before the rolling default (for the
+    reference only: a --base of one's own, e.g. the tests' tiny spec, is taken as it is), then the sweep's changes, at HALF_WIDTH for the sweeps AT_HALF_WIDTH, named meier2019-NAME."""
     name, tier, changes, vary, *base_path = entry
     packing = base_path == [DEEP_BED]
     base = json.load(open(deep_bed if packing else base_path[0] if base_path else base_file))
     base["name"] = f"meier2019-{name}"
     base.pop("description", None)
     own_base = packing or os.path.abspath(base_file) != os.path.abspath(REFERENCE)
-    changes = changes if own_base else {**BASE_CHANGES, **changes}
+    changes = changes if own_base else {**(NO_ROLLING_BASE if name in NO_ROLLING else BASE_CHANGES), **changes}
     if name in AT_HALF_WIDTH and not own_base:
         changes = {**changes, "bed.width": HALF_WIDTH, "powder.particles": changes["powder.particles"] // 2}
     for path, value in changes.items():

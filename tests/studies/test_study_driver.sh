@@ -20,11 +20,17 @@ bulk = list(csv.DictReader(open(os.path.join(res, "bulk-packing.csv"))))
 assert len(bulk) == 12 and all(r["state"] == "succeeded" for r in bulk), bulk
 runs = sorted(os.listdir(os.path.join(res, "runs")))
 assert sorted(r["spec_sha256"] for r in rows + bulk) == runs, (runs, [r["spec_sha256"] for r in rows + bulk])
+bulk_by = {}
 for r in bulk:
     d = os.path.join(res, "runs", r["spec_sha256"])
     m = json.load(open(os.path.join(d, "metrics.json")))
-    assert json.load(open(os.path.join(d, "spec.json")))["kind"] == "packing" and 0.3 < m["bulk_packing_fraction"] < 0.7, m
+    spec = json.load(open(os.path.join(d, "spec.json")))
+    # Adhesion with rolling resistance (the default law) settles 150 particles as loose as ~0.3 at 4 gamma_0.
+    assert spec["kind"] == "packing" and 0.2 < m["bulk_packing_fraction"] < 0.7, m
+    bulk_by[(spec.get("contact", {}).get("surface_energy"), spec.get("powder", {}).get("seed"))] = m["bulk_packing_fraction"]
     assert len(gzip.open(os.path.join(d, "particles.csv.gz"), "rt").read().splitlines()) == 151
+# Each seed's bed settles denser without adhesion than at 4 gamma_0 (the paper's 62 % against 54 %).
+assert all(bulk_by[(0.0, s)] > bulk_by[(4e-4, s)] for s in (1, 2, 3)), bulk_by
 for sha in (r["spec_sha256"] for r in rows):
     d = os.path.join(res, "runs", sha)
     m = json.load(open(os.path.join(d, "metrics.json")))
@@ -121,10 +127,17 @@ for sha in set(os.listdir(runs)) - {named + ".part"}:
     if s.get("kind", "recoating") == "recoating":
         law = "spring" if s["numerics"]["sleep"] == {"enabled": True} else "none"
         assert s["contact"]["rolling"]["law"] == law and s["blade"]["thickness"] == 0.0002, s
+# --kind packing pins the packing runs too (their contact law's default changed as well), and only them now.
+pin_packing = pin_two[:4] + ["--kind", "packing", "--results", pin]
+out = subprocess.run(pin_packing, capture_output=True, text=True, check=True).stdout
+assert out.splitlines()[-1] == "pin_defaults: 12 runs moved", out
+laws = [json.load(open(os.path.join(runs, sha, "spec.json"))) for sha in set(os.listdir(runs)) - {named + ".part"}]
+assert sorted(s.get("kind", "recoating") for s in laws if s["contact"]["rolling"]["law"] == "none") == ["packing"] * 12 + ["recoating"] * 11
+assert all("blade" not in s for s in laws if s.get("kind") == "packing"), laws
 bad = subprocess.run([sys.executable, os.path.join(here, "pin_defaults.py"), "--set", "contact.rolling.law=none", "--results", pin],
                      capture_output=True, text=True)
 assert bad.returncode == 2 and "contact.rolling.law" in bad.stderr and "not JSON" in bad.stderr, bad.stderr
-print("pin_defaults: 11 recoating runs re-keyed for sleeping, then 12 for two nested fields; packing runs and named fields kept")
+print("pin_defaults: 11 recoating runs re-keyed for sleeping, then 12 for two nested fields, then 12 packing runs with --kind packing; named fields kept")
 PY
 # The report rebuilds its tables and figures from the saved runs alone.
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" \

@@ -27,8 +27,9 @@
 namespace recoat {
 
 // The paper's reference interaction (seed paper section 2; docs/model.md section 9): k_N = 0.05 N/m,
-// e = 0.4, mu = 0.4, gamma_0 = 1e-4 J/m^2, A = 40e-20 J, c_FPO = 0.01, tension cut-off on. The
-// papers' rolling law and coefficient are unknown (docs/model.md Q1): no rolling resistance.
+// e = 0.4, mu = 0.4, gamma_0 = 1e-4 J/m^2, A = 40e-20 J, c_FPO = 0.01, tension cut-off on, and
+// the spring rolling law with mu_R = 0.1: the papers' rolling law and coefficient are unknown
+// (docs/model.md Q1), and of the laws the study tried this one fits the paper's numbers best.
 ContactLaw paper_reference_law();
 
 // SimulationOptions as the recoating process defaults them: the engine's, with sleeping on.

@@ -15,6 +15,10 @@ ContactLaw paper_reference_law() {
   law.normal = {0.05, 0.4, true};
   law.tangential.friction = 0.4;
   law.adhesion = {1e-4, 40e-20, 0.01};
+  // The paper's rolling law is unknown (docs/model.md Q1); this one brings the study's layers
+  // nearest the paper's numbers at both ends of its range (studies/meier2019/results/rolling.md).
+  law.rolling.law = RollingLaw::spring;
+  law.rolling.friction = 0.1;
   return law;
 }
 
