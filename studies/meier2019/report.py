@@ -928,6 +928,13 @@ def figures(runs, outdir):
         ax.legend(fontsize=7)
         made.append(save(fig, outdir, "bulk-packing", "Bulk packing after settling (error bars: seed std)"))
         plt.close(fig)
+    # A figure none of whose runs are in (after a change of defaults) is removed, not left over from
+    # the runs of another base to pass for the current one.
+    for name in os.listdir(outdir):
+        path = os.path.join(outdir, name)
+        if name.endswith(".png") and path not in made:
+            os.remove(path)
+            print(f"report: {name} removed: none of its runs are in", file=sys.stderr)
     return made
 
 

@@ -115,8 +115,9 @@ SWEEPS = [
     # moves with the depth once the dose is held; the 21,000 runs are kept as `reference-21000`.
     ("reservoir-depth", 3, {}, [("powder.particles", "42000,63000"), ("contact.surface_energy", gammas([0.0, GAMMA0, 4 * GAMMA0]))]),
     ("reference-21000", 3, {"powder.particles": 21000}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
-    # The reference as it ran without rolling resistance (the default until 2026-12-22): the
-    # baseline of the rolling choice (report.py, rolling_choice) and of the sweeps kept from then.
+    # The reference as it ran without rolling resistance and with a 0.2 mm blade (the defaults
+    # until 2026-12-22): the baseline of the rolling choice (report.py, rolling_choice) and of the
+    # sweeps kept from then.
     ("reference-none", 3, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("reference-half-width-none", 3, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
@@ -149,13 +150,15 @@ RESERVOIR_PARTICLES = 42000
 # Sleeping stays off, as the study began (the recoating default since 2026-12-21 is on): its runs
 # stay comparable with each other and with the runs kept from before. `sleep-on` measures what
 # the default's sleeping changes (results/sleep.md: no bias beyond 0.82 of the seed spread).
-# The rolling law is the default's since 2026-12-22 (spring, mu_R = 0.1: report.py, rolling_choice),
-# named here so that a spec says which law it ran with whatever the default of the day.
+# The rolling law and the blade's thickness are the defaults' since 2026-12-22 (spring, mu_R = 0.1,
+# and 50 um: report.py, rolling_choice), named here so that a spec says what it ran with whatever
+# the defaults of the day.
 BASE_CHANGES = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False,
-                "contact.rolling.law": "spring", "contact.rolling.friction": 0.1}
-# The base until 2026-12-22, without rolling resistance, of the sweeps kept from then as evidence:
-# the rolling choice itself, sleeping's cost and the reservoir's depth (none of them re-run).
-NO_ROLLING_BASE = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False, "contact.rolling.law": "none"}
+                "contact.rolling.law": "spring", "contact.rolling.friction": 0.1, "blade.thickness": 5e-5}
+# The base until 2026-12-22, without rolling resistance and with a 0.2 mm blade, of the sweeps kept
+# from then as evidence: the rolling choice itself, sleeping's cost and the reservoir's depth.
+NO_ROLLING_BASE = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enabled": False, "contact.rolling.law": "none",
+                   "blade.thickness": 2e-4}
 NO_ROLLING = {"rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
               "rolling-spring-seeds", "rolling-spring-blade-thin", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
               "sleep-on", "reservoir-depth", "reference-21000", "reference-none", "reference-half-width-none"}
@@ -168,9 +171,9 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
     "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
     "reference-half-width-none"}
 
-# What can change a default goes first, since a new default re-runs the rest. The rolling law did
-# on 2026-12-22, so the study re-runs: the half-width reference (the suspects' baseline, 6 of its
-# runs copied from rolling-spring-seeds), the last suspects for the thin 4 gamma_0 layer (dose,
+# What can change a default goes first, since a new default re-runs the rest. The rolling law and
+# the blade did on 2026-12-22, so the study re-runs: the half-width reference (the suspects'
+# baseline, 6 of its runs copied from rolling-spring-blade-thin), the last suspects for the thin 4 gamma_0 layer (dose,
 # settle criterion), Tier 1, Tier 2; then the evidence runs still missing from before the change.
 RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference", "settle-speed-4g0",
              "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0", "blade-speed-10x",

@@ -139,7 +139,12 @@ bad = subprocess.run([sys.executable, os.path.join(here, "pin_defaults.py"), "--
 assert bad.returncode == 2 and "contact.rolling.law" in bad.stderr and "not JSON" in bad.stderr, bad.stderr
 print("pin_defaults: 11 recoating runs re-keyed for sleeping, then 12 for two nested fields, then 12 packing runs with --kind packing; named fields kept")
 PY
-# The report rebuilds its tables and figures from the saved runs alone.
+# The report rebuilds its tables and figures from the saved runs alone. A figure left from an
+# earlier base whose runs are not in (the tiny study has no substrate runs) is removed; a folder of
+# frozen figures beside them is kept.
+mkdir -p "$tmp/figures/frozen"
+echo stale > "$tmp/figures/substrate.png"
+echo frozen > "$tmp/figures/frozen/substrate.png"
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/results" --figures "$tmp/figures" \
   --base "$root/tests/server/tiny.json" --deep-bed "$root/tests/studies/tiny-deep-bed.json" > "$tmp/report.log" 2>&1 \
   || { cat "$tmp/report.log"; exit 1; }
@@ -163,7 +168,8 @@ want = f"{statistics.mean(bulk0):.3f} +- {statistics.stdev(bulk0):.3f} (3 seeds)
 assert len(bulk0) == 3 and want in row, (want, row)
 assert os.path.exists(os.path.join(res, "sensitivity.md"))
 assert os.path.getsize(os.path.join(figs, "reference.png")) > 10000
-print("report: all-runs.csv, statements.md and the reference figure rebuilt from the runs")
+assert not os.path.exists(os.path.join(figs, "substrate.png")) and os.path.exists(os.path.join(figs, "frozen", "substrate.png"))
+print("report: all-runs.csv, statements.md and the reference figure rebuilt from the runs; a stale figure removed")
 PY
 # A run saved before the engine wrote the bare substrate fraction gets it re-measured from its
 # kept particles, once: the same number the engine wrote, kept in results/bare-substrate.csv.

@@ -56,7 +56,9 @@ struct RecoatingSpec {
   double blade_gap = 10e-6;           // d_min / 2 above the bed wall edges
   double reservoir_length = 5e-3;
   double wall_thickness = 100e-6;     // the bed walls between reservoir, bed and overflow
-  double blade_thickness = 200e-6;
+  // The paper does not give it; 50 um brings the study's layers nearer the paper's numbers than
+  // 0.2 mm did, chosen with the rolling law (docs/model.md 14.1).
+  double blade_thickness = 50e-6;
   double blade_height = 1e-3;
   double overflow_length = 1e-3;
   // Process
