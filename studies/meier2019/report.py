@@ -737,8 +737,8 @@ def width_check(runs):
                 continue
             have = True
             pooled = math.sqrt((a.sd ** 2 + b.sd ** 2) / 2) if a.n > 1 and b.n > 1 else float("nan")
-            d = b.mean - a.mean
-            out.append(f"| {g:g} | {label} | {a.text(fmt)} | {b.text(fmt)} | {('+' if d >= 0 else '') + fmt.format(d)} | "
+            d = b.mean - a.mean if a.n else float("nan")
+            out.append(f"| {g:g} | {label} | {a.text(fmt)} | {b.text(fmt)} | {('+' if d >= 0 else '') + fmt.format(d) if d == d else '-'} | "
                        + (f"{d / pooled:+.1f}" if pooled == pooled and pooled > 0 else "-") + " |")
     return "\n".join(out) + "\n" if have else ""
 
