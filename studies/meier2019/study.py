@@ -452,6 +452,9 @@ def main():
     ap.add_argument("--server", default="")
     ap.add_argument("--only", default="")
     ap.add_argument("--tier", default="all", choices=["1", "2", "3", "all"])
+    ap.add_argument("--first", default="",
+                    help="sweeps (comma-separated) to queue ahead of RUN_FIRST's order this time, e.g. short runs "
+                         "for a session's last hour: a run cut off by a new machine starts over")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--base", default=REFERENCE, help="the spec every recoating sweep changes (default: the paper's reference)")
     ap.add_argument("--deep-bed", default=DEEP_BED, help="the packing spec of the bulk-packing sweep (default: examples/deep-bed.json)")
@@ -464,7 +467,12 @@ def main():
     sweeps = [s for s in SWEEPS if (a.tier == "all" or str(s[1]) == a.tier) and (not a.only or s[0] in a.only.split(","))]
     # Run order: the sweeps behind the paper's most specific statements first (the whole study is
     # many sessions long); SWEEPS keeps the paper's order for the tables.
-    sweeps.sort(key=lambda s: RUN_FIRST.index(s[0]) if s[0] in RUN_FIRST else len(RUN_FIRST))
+    first = [n for n in a.first.split(",") if n]
+    unknown = [n for n in first if n not in {s[0] for s in SWEEPS}]
+    if unknown:
+        sys.exit(f"study: --first names no sweep: {', '.join(unknown)} (study.py list shows them)")
+    order = first + [n for n in RUN_FIRST if n not in first]
+    sweeps.sort(key=lambda s: order.index(s[0]) if s[0] in order else len(order))
     os.makedirs(RUNS, exist_ok=True)
     if a.command == "sync":  # what `run` does first, without a server: copy runs across sweeps
         for entry in sweeps:
