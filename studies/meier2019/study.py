@@ -433,12 +433,15 @@ def reuse_runs(base, vary):
     return copied
 
 
-def submitted(log_path, client, timeout=120):
-    """Waits until a sweep client has submitted its jobs (its first progress line) or ended."""
+def submitted(log_path, client, start, timeout=120):
+    """Waits until a sweep client has submitted its jobs (its first progress line after byte
+    `start` of its log: the log is appended to, and an earlier run's lines must not count) or ended."""
     deadline = time.time() + timeout
     while time.time() < deadline and client.poll() is None:
-        if "sweep: " in open(log_path).read():
-            return
+        with open(log_path) as f:
+            f.seek(start)
+            if "sweep: " in f.read():
+                return
         time.sleep(0.5)
 
 
@@ -545,8 +548,9 @@ def main():
             log_path = os.path.join(logs, f"{name}.log")
             print(f"study: sweep {name} (progress: {log_path})", flush=True)
             log = open(log_path, "a")
+            start = log.tell()
             clients.append((name, subprocess.Popen(args + ["-o", table, "--resume"], stdout=log, stderr=subprocess.STDOUT), log_path))
-            submitted(log_path, clients[-1][1])
+            submitted(log_path, clients[-1][1], start)
         for name, client, log_path in clients:
             code = client.wait()
             print(f"study: sweep {name} ended ({'all done' if code == 0 else f'exit {code}, see {log_path}'})", flush=True)
