@@ -51,6 +51,12 @@ lst=(/usr/bin/python3 "$root/studies/meier2019/study.py" list --build "$build" -
 left=$("${lst[@]}" --only reference,friction-1.5x | tail -1)
 [[ "$left" =~ ^study:\ 4\ runs\ left,\ about\ ([0-9.]+)\ (min|h)\ of\ one\ worker.*of\ the\ 12\ recoating\ runs ]] &&
   [ "${BASH_REMATCH[1]}" != "0.0" ] || { echo "list: $left"; exit 1; }
+# --first puts the named sweeps ahead of RUN_FIRST's order, in the order named; an unknown name is refused.
+order=$("${lst[@]}" --only reference,friction-1.5x,bulk-packing --first bulk-packing,friction-1.5x | awk '$1 == "tier" {print $3}' | paste -sd,)
+[ "$order" = "bulk-packing,friction-1.5x,reference" ] || { echo "--first order: $order"; exit 1; }
+if "${lst[@]}" --first no-such-sweep > "$tmp/first.out" 2>&1 || ! grep -q "no-such-sweep" "$tmp/first.out"; then
+  cat "$tmp/first.out"; exit 1
+fi
 # A sweep whose combinations another sweep has already run (same spec but its name) copies them in
 # under its own name and hash instead of running them again; nothing else is copied.
 /usr/bin/python3 - "$root/studies/meier2019" "$tmp/results" "$root/tests/server/tiny.json" <<'PY'
