@@ -442,6 +442,8 @@ def sensitivity(runs):
         if tier != 3:
             continue
         for r in sorted(pick(runs, sweep), key=lambda r: (r["gamma"], json.dumps([get(r["spec"], f) for f, _ in vary]))):
+            if reference_for(r) == sweep:  # an archived reference (reference-none, ...) is its own yardstick
+                continue
             varied = ", ".join(f"{f} = {get(r['spec'], f)}" for f, _ in vary if f != "contact.surface_energy")
             cells = []
             for key, fmt in (("phi", "{:.3f}"), ("t_over_t0", "{:.3f}"), ("z_std", "{:.3f}"), ("phi_std", "{:.4f}")):

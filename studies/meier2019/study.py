@@ -162,8 +162,12 @@ NO_ROLLING_BASE = {"powder.particles": RESERVOIR_PARTICLES, "numerics.sleep.enab
 NO_ROLLING = {"rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
               "rolling-spring-seeds", "rolling-spring-blade-thin", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
               "sleep-on", "reservoir-depth", "reference-21000", "reference-none", "reference-half-width-none"}
-# Sweeps that are reported but never submitted: runs kept from before a base change.
-ARCHIVED = {"reference-21000", "reference-none", "reference-half-width-none"}
+# Sweeps that are reported but never submitted: runs kept from before a base change. The rolling
+# sweeps joined on 2026-12-24: the choice they served is made (results/rolling.md, by the rule
+# written before it), and their 13 missing runs (the viscous three-seed sets, spring at gamma_0)
+# are at the former base, so they could neither change it nor enter a table at today's.
+ARCHIVED = {"reference-21000", "reference-none", "reference-half-width-none",
+            "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin"}
 
 # The sweeps run at HALF_WIDTH (with half the particles of the full-width sweep, the same depth).
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
