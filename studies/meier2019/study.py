@@ -354,13 +354,13 @@ def time_left(sweeps, recoat, base_file=REFERENCE, deep_bed=DEEP_BED):
         return f"study: time left not estimated ({recoat} is not built)"
     have = {}
     for _, spec, metrics, _ in saved_runs(RUNS):
-        have[canonical(dict(spec, name=""))] = (spec, metrics.get("run", {}).get("wall_time"))
+        have[physics(spec)] = (spec, metrics.get("run", {}).get("wall_time"))
     missing = {}
     for entry in sweeps:
         if entry[0] in ARCHIVED:
             continue
         for spec in combinations(sweep_base(entry, base_file, deep_bed), entry[3]):
-            key = canonical(dict(spec, name=""))
+            key = physics(spec)
             if key not in have:
                 missing[key] = spec
     gamma = lambda spec: spec.get("contact", {}).get("surface_energy", GAMMA0)  # noqa: E731 (the spec default)
@@ -379,9 +379,35 @@ def time_left(sweeps, recoat, base_file=REFERENCE, deep_bed=DEEP_BED):
             f"at the wall time per planned particle-step of the {len(every)} recoating runs so far")
 
 
+# The particle-particle interaction fields with a plain default (a number, not null or derived), as
+# the spec schema states them: what a wall field not given copies.
+CONTACT_DEFAULTS = {f: p["default"] for f, p in json.load(open(os.path.join(ROOT, "schemas", "recoating-spec.schema.json")))
+                    ["properties"]["contact"]["properties"].items() if isinstance(p.get("default"), (int, float))}
+
+
 def canonical(spec):
     """The spec's text as recoat-client hashes it (nlohmann's dump(): sorted keys, no spaces)."""
     return json.dumps(spec, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+
+
+def physics(spec):
+    """A spec's physics, as canonical text: without its name, and without the blade's and the
+    substrate's interaction fields that repeat the value they would copy anyway (interaction
+    fields not given copy the particle-particle value, the spec schema says). So a spec that names
+    gamma_B = gamma is the run that inherits it: `blade-no-adhesion` at gamma 0 is the reference's
+    run at gamma 0 (2026-12-24: run again, it matched to the last digit)."""
+    s = json.loads(json.dumps({k: v for k, v in spec.items() if k != "name"}))
+    contact = s.get("contact", {})
+    for section in ("substrate", "blade"):
+        wall = s.get(section)
+        if not isinstance(wall, dict):
+            continue
+        for field in [f for f in wall if f in CONTACT_DEFAULTS]:
+            if wall[field] == contact.get(field, CONTACT_DEFAULTS[field]):
+                del wall[field]
+        if not wall:
+            del s[section]
+    return canonical(s)
 
 
 def spec_hash(spec):
@@ -409,16 +435,17 @@ def combinations(base, vary):
 
 def reuse_runs(base, vary):
     """A combination whose physics some other sweep has already run (the same spec but for its
-    name, e.g. the reference case at a depth the reservoir-depth sweep ran first) is copied in
+    name and for wall fields that repeat what they copy, `physics`; e.g. the reference case at a
+    depth the reservoir-depth sweep ran first) is copied in
     under this sweep's name instead of being run again. Returns how many were copied."""
     by_physics = {}
     for sha, spec, _, _ in saved_runs(RUNS):
-        by_physics.setdefault(canonical({k: v for k, v in spec.items() if k != "name"}), sha)
+        by_physics.setdefault(physics(spec), sha)
     copied = 0
     for spec in combinations(base, vary):
         text = canonical(spec)
         sha = spec_hash(spec)
-        source = by_physics.get(canonical({k: v for k, v in spec.items() if k != "name"}))
+        source = by_physics.get(physics(spec))
         if source is None or source == sha or os.path.exists(os.path.join(RUNS, sha, "metrics.json")):
             continue
         folder, tmp = os.path.join(RUNS, sha), os.path.join(RUNS, sha + ".part")

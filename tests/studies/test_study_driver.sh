@@ -80,7 +80,17 @@ for sha in new:
 assert study.reuse_runs(base, vary) == 0  # already there
 for sha in new:
     shutil.rmtree(os.path.join(study.RUNS, sha))
-print("reuse: 12 runs copied under the new sweep's name, the never-run seed left to run")
+# A wall field that names the value it would copy is the same physics: gamma_B = 0 and mu_W = the
+# particles' (default) friction are the reference at gamma 0, and only there.
+walls = dict(base, name="meier2019-walls-check", blade=dict(base["blade"], surface_energy=0.0), substrate={"friction": 0.4})
+assert study.CONTACT_DEFAULTS["friction"] == 0.4 and "friction" not in base.get("contact", {})
+assert study.reuse_runs(walls, vary) == 3
+new = set(os.listdir(study.RUNS)) - before
+assert sorted(json.load(open(os.path.join(study.RUNS, sha, "spec.json")))["powder"]["seed"] for sha in new) == [1, 2, 3]
+assert all(json.load(open(os.path.join(study.RUNS, sha, "spec.json")))["contact"]["surface_energy"] == 0 for sha in new)
+for sha in new:
+    shutil.rmtree(os.path.join(study.RUNS, sha))
+print("reuse: 12 runs copied under the new sweep's name, the never-run seed left to run; wall fields that repeat the copied value: 3")
 PY
 # pin_defaults.py (a recoating default changed; first, sleeping): a kept recoating run that does not
 # name sleeping gets `enabled: false` in its spec and moves to that spec's hash; packing runs and runs
