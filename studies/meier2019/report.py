@@ -574,6 +574,9 @@ def rolling_choice(runs):
     for label, (seeds_sweep, thin_sweep) in ROLLING_SEEDED.items():
         pairs[f"{label}, 0.2 mm blade"] = row(f"{label}, 0.2 mm blade", seeds_sweep, {}, seeds=3)
         pairs[f"{label}, 50 um blade"] = row(f"{label}, 50 um blade", thin_sweep, {}, seeds=3)
+    if any(v is None for v in pairs.values()):
+        lines.extend(["", "A row with \"-\" or \"[n of 3 seeds]\" is one whose missing runs are retired (`ARCHIVED` in "
+                      "`study.py`): the choice below was made without them, by the rule, and they are at the former base."])
     immaterial = verdict.startswith("no variant")
     if leader is None and not immaterial:
         joint = "waiting for the one-seed runs (the leader's pairs decide)"
