@@ -40,7 +40,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from calibrate_profile import measure  # noqa: E402  (re-measures a kept run with `recoat analyze`)
-from study import DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from study import ARCHIVED, DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 from run_local import get_path as get  # noqa: E402  (one reader of a dotted spec path; on the path once study is imported)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
@@ -574,9 +574,12 @@ def rolling_choice(runs):
     for label, (seeds_sweep, thin_sweep) in ROLLING_SEEDED.items():
         pairs[f"{label}, 0.2 mm blade"] = row(f"{label}, 0.2 mm blade", seeds_sweep, {}, seeds=3)
         pairs[f"{label}, 50 um blade"] = row(f"{label}, 50 um blade", thin_sweep, {}, seeds=3)
-    if any(v is None for v in pairs.values()):
-        lines.extend(["", "A row with \"-\" or \"[n of 3 seeds]\" is one whose missing runs are retired (`ARCHIVED` in "
-                      "`study.py`): the choice below was made without them, by the rule, and they are at the former base."])
+    sweep_of = {f"{label}, {blade}": sweep for label, sweeps in ROLLING_SEEDED.items()
+                for blade, sweep in zip(("0.2 mm blade", "50 um blade"), sweeps)}
+    retired = [label for label, score in pairs.items() if score is None and sweep_of.get(label) in ARCHIVED]
+    if retired:
+        lines.extend(["", "Retired, so left incomplete (`ARCHIVED` in `study.py`; at the former base, and the choice "
+                      "below was made without them, by the rule): " + "; ".join(retired) + "."])
     immaterial = verdict.startswith("no variant")
     if leader is None and not immaterial:
         joint = "waiting for the one-seed runs (the leader's pairs decide)"
