@@ -449,6 +449,7 @@ nlohmann::json layer_metrics_json(const LayerMetrics& m) {
       {"sublayers", sub},
       {"empty_bin_fraction", m.empty_bin_fraction},
       {"bare_substrate_fraction", m.bare_substrate_fraction},
+      {"resolution", {{"ray_spacing", m.ray_spacing}, {"profile_cell", m.profile_cell}, {"bin_size", m.bin_size}}},
   };
 }
 

@@ -4,7 +4,7 @@ states neither its ray spacing Delta_SR nor its profile cell Delta_SR,int, so th
 t / t0, std z_int and <Phi_t> depend on them, run by run, without simulating again.
 
     python3 studies/meier2019/calibrate_profile.py RECOAT RUNS_DIR [RUNS_DIR ...] -o OUT.csv
-        [--cells 2.5e-6,5e-6,10e-6,12.5e-6,20e-6,50e-6] [--rays 2.5e-6] [--bins 1e-4] [--names g0-,g4-] [--summary]
+        [--cells 2.5e-6,5e-6,10e-6,12.5e-6,20e-6,50e-6] [--rays 2.5e-6] [--bins 1e-4] [--names g0-,g4-] [--sweep reference] [--summary]
 
 Each run folder holds spec.json and particles.csv.gz (studies/run_local.py keeps them). The
 window, floor (-t0) and period are the run's own, as the engine measured it (metrics.window, or
@@ -13,6 +13,8 @@ paper's 100 um by default): std Phi_t depends on them. Prints a table; -o writes
 --summary prints instead, per surface energy and cell, the mean +- std over the runs against the
 paper's statements (and per bin size, where there are several), and a misfit: the root-mean-square relative miss of every statement a cell
 misses (an inequality that holds counts zero), with and without the 4 gamma_0 layer height.
+--sweep takes, from this study's results/runs, only the runs of those sweeps as the study stands
+(study.current_runs, the rule report.py applies).
 """
 import statistics
 import argparse
@@ -28,7 +30,8 @@ import tempfile
 D_MAX0 = 50e-6  # d_max,0 of the paper's reference powder [m]: the unit of its std z_int statements
 
 
-def measure(recoat, particles_csv, spec, ray, cell, work, bin_size=1e-4):
+def analyze(recoat, particles_csv, spec, ray, cell, work, bin_size=1e-4):
+    """`recoat analyze` of a run's kept particles at the given resolutions: its metrics document."""
     bed = spec.get("bed", {})
     length, width, t0 = bed.get("length", 5e-3), bed.get("width", 1e-3), bed.get("nominal_thickness", 150e-6)
     win = spec.get("metrics", {}).get("window", {})
@@ -41,7 +44,11 @@ def measure(recoat, particles_csv, spec, ray, cell, work, bin_size=1e-4):
                         "--profile-cell", repr(cell), "--bin-size", repr(bin_size), "-o", out], capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(r.stderr)
-    m = json.load(open(os.path.join(out, "metrics.json")))
+    return json.load(open(os.path.join(out, "metrics.json")))
+
+
+def measure(recoat, particles_csv, spec, ray, cell, work, bin_size=1e-4):
+    m = analyze(recoat, particles_csv, spec, ray, cell, work, bin_size)
     return {"t_over_t0": m["layer_height"]["mean_over_nominal"], "std_z_int_over_dmax0": m["layer_height"]["std"] / D_MAX0,
             "phi_t_mean": m["packing_fraction"]["mean"], "phi_t_std": m["packing_fraction"]["std"]}
 
@@ -56,7 +63,13 @@ def main():
     ap.add_argument("--rays", default="2.5e-6")
     ap.add_argument("--bins", default="1e-4", help="packing-fraction bin sizes Delta_PF [m]")
     ap.add_argument("--names", default="", help="only runs whose names start with one of these prefixes")
+    ap.add_argument("--sweep", default="", help="only the runs of these study sweeps (comma-separated) as the study stands")
     a = ap.parse_args()
+    sweeps = [w for w in a.sweep.split(",") if w]
+    if sweeps:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        from study import current_runs
+        current = current_runs()
     cells = [float(x) for x in a.cells.split(",")]
     rays = [float(x) for x in a.rays.split(",")]
     bins = [float(x) for x in a.bins.split(",")]
@@ -70,6 +83,8 @@ def main():
                 if not os.path.exists(os.path.join(folder, "metrics.json")):
                     continue  # not finished
                 if prefixes and not any(name.startswith(p) for p in prefixes):
+                    continue
+                if sweeps and current.get(name) not in sweeps:
                     continue
                 spec = json.load(open(os.path.join(folder, "spec.json")))
                 csv_path = os.path.join(work, "particles.csv")

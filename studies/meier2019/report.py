@@ -10,8 +10,10 @@ Reads results/runs/*/ (what study.py saved: spec.json, metrics.json, job.json) a
                            (mean +- seed std where there are seeds) and a verdict;
   results/sensitivity.md   the tier-3 runs (rolling resistance, the 4 gamma_0 suspects) against the
                            reference at their gamma and width;
-  results/bare-substrate.csv  the bare substrate fraction of runs saved before the engine wrote it,
-                           re-measured from their kept particles (--recoat, once per run);
+  results/remeasured.json  the layer metrics of runs the engine measured at other resolutions than
+                           the study's (the spec defaults: a run saved before the profile cell
+                           became 20 um, or before metrics said which they were), re-measured
+                           from their kept particles (--recoat, once per run and resolution);
   results/rolling.md       the rolling variants against the paper's end values, and the default the rule picks
   results/width.md         the reference at half width against the paper's width (Tier 2 and the
                            rolling sweeps run at half width, study.py);
@@ -39,7 +41,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from calibrate_profile import measure  # noqa: E402  (re-measures a kept run with `recoat analyze`)
+from calibrate_profile import analyze  # noqa: E402  (re-measures a kept run with `recoat analyze`)
 from study import ARCHIVED, DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 from run_local import get_path as get  # noqa: E402  (one reader of a dotted spec path; on the path once study is imported)
 
@@ -52,10 +54,75 @@ FIELDS = ["kind", "contact.surface_energy", "powder.seed", "contact.friction", "
 
 
 
-def load(results):
+# What a spec's metrics section does not set is the schema's default, which a test holds to the engine's.
+SCHEMA = os.path.join(HERE, "..", "..", "schemas", "recoating-spec.schema.json")
+RESOLUTION = ("ray_spacing", "profile_cell", "bin_size")
+LAYER_KEYS = ("packing_fraction", "packing_fraction_nominal", "layer_height", "sublayers", "empty_bin_fraction",
+              "bare_substrate_fraction", "resolution")
+
+
+def wanted_resolution(spec):
+    """The resolutions a run's layer is read at: its spec's metrics fields, else today's defaults."""
+    defaults = json.load(open(SCHEMA))["properties"]["metrics"]["properties"]
+    given = spec.get("metrics", {}) or {}
+    return {k: given.get(k, defaults[k]["default"]) for k in RESOLUTION}
+
+
+def same_resolution(a, b):
+    return a is not None and all(math.isclose(a[k], b[k], rel_tol=1e-9) for k in RESOLUTION)
+
+
+def remeasure(results, recoat):
+    """Every kept recoating run's layer metrics at the study's resolutions (`wanted_resolution`):
+    the engine's own where its metrics say they were read there, else re-measured by `recoat
+    analyze` from the run's kept particles, at its own window, once, and kept in
+    results/remeasured.json, so that the report needs no build once they are in. A default that
+    changes (the profile cell became 20 um on 2026-12-25) re-reads every run without simulating."""
+    path = os.path.join(results, "remeasured.json")
+    kept = json.load(open(path)) if os.path.exists(path) else {}
+    added, left = 0, 0
+    out = []
+    for sha, spec, m, job in saved_runs(os.path.join(results, "runs")):
+        if spec.get("kind") != "packing":
+            want = wanted_resolution(spec)
+            folder = os.path.join(results, "runs", sha)
+            if not same_resolution(m.get("resolution"), want):
+                if not same_resolution(kept.get(sha, {}).get("resolution"), want):
+                    if recoat and os.path.exists(recoat) and os.path.exists(os.path.join(folder, "particles.csv.gz")):
+                        kept[sha] = remeasured(recoat, folder, spec, want)
+                        added += 1
+                if same_resolution(kept.get(sha, {}).get("resolution"), want):
+                    m = {**m, **kept[sha]}
+                else:
+                    left += 1
+        out.append((sha, spec, m, job))
+    if added:
+        with open(path, "w") as f:
+            json.dump(kept, f, indent=1, sort_keys=True)
+            f.write("\n")
+    if left:
+        print(f"report: {left} runs measured at other resolutions than the study's and not re-measured "
+              f"(no {recoat}): their layer metrics are the engine's", file=sys.stderr)
+    return out
+
+
+def remeasured(recoat, folder, spec, res):
+    work = tempfile.mkdtemp(prefix="recoat-report-")
+    try:
+        particles = os.path.join(work, "particles.csv")
+        with gzip.open(os.path.join(folder, "particles.csv.gz"), "rb") as src, open(particles, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+        m = analyze(recoat, particles, spec, res["ray_spacing"], res["profile_cell"], work, res["bin_size"])
+        m["resolution"] = dict(res)  # what was asked (an analyze older than the field would not say)
+        return {k: m[k] for k in LAYER_KEYS if k in m}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def load(results, recoat=None):
     runs = []
     nan = float("nan")
-    for sha, spec, m, job in saved_runs(os.path.join(results, "runs")):
+    for sha, spec, m, job in remeasure(results, recoat):
         if spec.get("kind") == "packing":  # a settled bed: no layer, one bulk packing fraction
             runs.append({
                 "sha": sha, "sweep": spec.get("name", "").removeprefix("meier2019-"), "spec": spec, "metrics": m,
@@ -80,48 +147,6 @@ def load(results):
     return runs
 
 
-def fill_bare_substrate(runs, results, recoat):
-    """The bare substrate fraction of runs saved before the engine wrote it (2026-12-22): re-measured
-    by `recoat analyze` on each run's kept particles, at the run's own window, and kept in
-    results/bare-substrate.csv, so that the report needs no build once they are in."""
-    path = os.path.join(results, "bare-substrate.csv")
-    known = {}
-    if os.path.exists(path):
-        with open(path) as f:
-            known = {row["sha"]: float(row["bare_substrate_fraction"]) for row in csv.DictReader(f)}
-    missing = [r for r in runs if r["bare"] != r["bare"] and r["spec"].get("kind") != "packing"]
-    added = 0
-    for r in missing:
-        if r["sha"] in known:
-            r["bare"] = known[r["sha"]]
-        elif recoat and os.path.exists(recoat) and os.path.exists(os.path.join(r["folder"], "particles.csv.gz")):
-            r["bare"] = known[r["sha"]] = remeasure_bare(recoat, r)
-            added += 1
-    if added:
-        with open(path, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["sha", "bare_substrate_fraction"])
-            for sha in sorted(known):
-                w.writerow([sha, repr(known[sha])])
-    left = sum(1 for r in missing if r["bare"] != r["bare"])
-    if left:
-        print(f"report: {left} runs without a bare substrate fraction (no {recoat} to re-measure them)", file=sys.stderr)
-
-
-def remeasure_bare(recoat, run):
-    work = tempfile.mkdtemp(prefix="recoat-report-")
-    try:
-        particles = os.path.join(work, "particles.csv")
-        with gzip.open(os.path.join(run["folder"], "particles.csv.gz"), "rb") as src, open(particles, "wb") as dst:
-            shutil.copyfileobj(src, dst)
-        m = get(run["spec"], "metrics", {}) or {}
-        measure(recoat, particles, run["spec"], m.get("ray_spacing", 2.5e-6), m.get("profile_cell", 12.5e-6), work,
-                m.get("bin_size", 1e-4))
-        return json.load(open(os.path.join(work, "m", "metrics.json")))["bare_substrate_fraction"]
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-
-
 def write_csv(runs, path):
     rows = []
     for r in runs:
@@ -130,8 +155,6 @@ def write_csv(runs, path):
             v = get(r["spec"], f)
             row[f] = "" if v is None else json.dumps(v)
         flatten(r["metrics"], "", row)
-        if "bare_substrate_fraction" not in row and r["bare"] == r["bare"]:
-            row["bare_substrate_fraction"] = repr(r["bare"])  # re-measured (fill_bare_substrate)
         rows.append(row)
     cols = ["sweep", "spec_sha256"] + FIELDS
     cols += sorted({k for row in rows for k in row} - set(cols))
@@ -966,13 +989,13 @@ def main():
     ap.add_argument("--base", default=REFERENCE, help="study.py's --base (the tests' tiny study has its own)")
     ap.add_argument("--deep-bed", default=DEEP_BED, help="study.py's --deep-bed")
     ap.add_argument("--recoat", default=os.path.join(HERE, "..", "..", "build", "runner", "recoat"),
-                    help="the runner that re-measures runs saved without a bare substrate fraction (results/bare-substrate.csv keeps them)")
+                    help="the runner that re-measures runs the engine read at other resolutions than the study's (results/remeasured.json keeps them)")
     ap.add_argument("--readme", default="auto",
                     help="the README whose statements block is rewritten (default: this study's when --results is its own; '' for none)")
     a = ap.parse_args()
     if a.readme == "auto" and os.path.abspath(a.results) != os.path.join(HERE, "results"):
         a.readme = ""  # a tiny study elsewhere (the tests) leaves the real README alone
-    runs = load(a.results)
+    runs = load(a.results, a.recoat)
     # A run counts for a sweep only if it is one of the sweep's combinations as the study stands
     # (a run made before a base change, e.g. the 21,000-particle reference, is kept under the
     # archived sweep that reproduces it, `reference-21000`, and left out of `reference`).
@@ -983,15 +1006,15 @@ def main():
         print(f"report: {len(strays)} runs that are no combination of their sweep as it stands (left out): {', '.join(names)}",
               file=sys.stderr)
         runs = [r for r in runs if current.get(r["sha"]) == r["sweep"]]
-    fill_bare_substrate(runs, a.results, a.recoat)
     write_csv(runs, os.path.join(a.results, "all-runs.csv"))
     rows = statements(runs)
     with open(os.path.join(a.results, "statements.md"), "w") as f:
         f.write("| the paper states | paper | recoat | verdict |\n|---|---|---|---|\n")
         for text, paper, ours, verdict in rows:
             f.write(f"| {text} | {paper} | {ours} | {verdict} |\n")
+        cell = wanted_resolution({})["profile_cell"]
         f.write("\n[c]: a statement the defaults are chosen on, so not an independent test of the model: the surface-profile\n"
-                "cell (12.5 um) on all of these but std Phi_t at gamma 0 (calibrate_profile.py), the rolling law and the blade's\n"
+                f"cell ({cell * 1e6:g} um) on all of these but std Phi_t at gamma 0 (calibrate_profile.py, calibration.md), the rolling law and the blade's\n"
                 "thickness on all eight (results/rolling.md).\n")
     with open(os.path.join(a.results, "sensitivity.md"), "w") as f:
         f.write("Each run against the reference sweep at its gamma and bed width (shift in units of that reference's seed std).\n\n"

@@ -47,7 +47,10 @@ with tempfile.TemporaryDirectory() as d:
     with h5py.File(out / "result.h5", "r") as h:
         assert json.loads(h.attrs["spec"]) == spec
         prof = h["fields/surface_profile/value"]
-        assert prof.shape == (1, 24, 48), prof.shape  # 0.3 x 0.6 mm window in 12.5 um cells (the default)
+        # The 0.3 x 0.6 mm window in cells of the spec's default, which the metrics name.
+        cell = json.loads((schemas / "recoating-spec.schema.json").read_text())["properties"]["metrics"]["properties"]["profile_cell"]["default"]
+        assert metrics["resolution"]["profile_cell"] == cell, metrics["resolution"]
+        assert prof.shape == (1, round(0.3e-3 / cell), round(0.6e-3 / cell)), (prof.shape, cell)
         assert abs(prof[()].mean() - metrics["layer_height"]["mean"]) < 1e-12
         assert h["fields/packing_fraction/value"].shape == (1, 3, 6)
         assert prof.compression == "gzip" and prof.chunks is not None

@@ -203,9 +203,15 @@ TEST(SpecJson, MetricsDocumentHasTheAgreedKeys) {
   r.metrics = measure_layer({}, {}, LayerMetricsOptions{});
   const json j = metrics_json(r, {12.5, 2});
   for (const char* k : {"packing_fraction", "packing_fraction_nominal", "layer_height", "sublayers",
-                        "empty_bin_fraction", "bare_substrate_fraction", "reservoir_packing_fraction", "particles", "run"})
+                        "empty_bin_fraction", "bare_substrate_fraction", "resolution", "reservoir_packing_fraction",
+                        "particles", "run"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(j["layer_height"].contains("mean_over_nominal"));
+  // The resolutions the layer was measured at, so that a reader can tell which numbers it holds.
+  const LayerMetricsOptions defaults;
+  EXPECT_EQ(j["resolution"]["ray_spacing"], defaults.ray_spacing);
+  EXPECT_EQ(j["resolution"]["profile_cell"], defaults.profile_cell);
+  EXPECT_EQ(j["resolution"]["bin_size"], defaults.bin_size);
   EXPECT_EQ(j["run"]["wall_time"], 12.5);
   EXPECT_EQ(j["run"]["threads"], 2);
   for (const char* k : {"total", "in_layer", "overflow", "lost"}) EXPECT_TRUE(j["particles"].contains(k)) << k;

@@ -187,8 +187,9 @@ assert os.path.getsize(os.path.join(figs, "reference.png")) > 10000
 assert not os.path.exists(os.path.join(figs, "substrate.png")) and os.path.exists(os.path.join(figs, "frozen", "substrate.png"))
 print("report: all-runs.csv, statements.md and the reference figure rebuilt from the runs; a stale figure removed")
 PY
-# A run saved before the engine wrote the bare substrate fraction gets it re-measured from its
-# kept particles, once: the same number the engine wrote, kept in results/bare-substrate.csv.
+# A run the engine read at other resolutions than the study's (saved before its metrics said
+# which, or before a default changed) is re-measured from its kept particles, once: the numbers
+# the engine writes at the study's, kept in results/remeasured.json.
 cp -r "$tmp/results" "$tmp/old"
 /usr/bin/python3 - "$tmp/old" <<'PY'
 import json, os, sys
@@ -196,8 +197,12 @@ runs = os.path.join(sys.argv[1], "runs")
 for sha in sorted(os.listdir(runs)):
     path = os.path.join(runs, sha, "metrics.json")
     m = json.load(open(path))
-    if "bare_substrate_fraction" in m:
-        open(os.path.join(sys.argv[1], "stripped"), "w").write(f"{sha} {m.pop('bare_substrate_fraction')!r}")
+    if "resolution" in m:
+        want = {"bare": m.pop("bare_substrate_fraction"), "t": m["layer_height"]["mean_over_nominal"],
+                "phi": m["packing_fraction"]["mean"], "phi_std": m["packing_fraction"]["std"]}
+        json.dump({"sha": sha, **want}, open(os.path.join(sys.argv[1], "stripped"), "w"))
+        del m["resolution"]
+        m["layer_height"]["mean_over_nominal"] = m["packing_fraction"]["mean"] = 0.0  # as if read otherwise
         json.dump(m, open(path, "w"))
         break
 PY
@@ -205,20 +210,21 @@ report=(/usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/old
         --base "$root/tests/server/tiny.json" --deep-bed "$root/tests/studies/tiny-deep-bed.json" --recoat "$build/runner/recoat")
 "${report[@]}" > "$tmp/report-old.log" 2>&1 || { cat "$tmp/report-old.log"; exit 1; }
 /usr/bin/python3 - "$tmp/old" <<'PY'
-import csv, os, sys
-sha, value = open(os.path.join(sys.argv[1], "stripped")).read().split()
-kept = list(csv.DictReader(open(os.path.join(sys.argv[1], "bare-substrate.csv"))))
-assert [r["sha"] for r in kept] == [sha], kept
-assert abs(float(kept[0]["bare_substrate_fraction"]) - float(value)) < 1e-6, (kept, value)
-row = next(r for r in csv.DictReader(open(os.path.join(sys.argv[1], "all-runs.csv"))) if r["spec_sha256"] == sha)
-assert abs(float(row["bare_substrate_fraction"]) - float(value)) < 1e-6, row
-print(f"report: the bare substrate fraction re-measured from kept particles: {kept[0]['bare_substrate_fraction']} against {value}")
+import csv, json, os, sys
+want = json.load(open(os.path.join(sys.argv[1], "stripped")))
+kept = json.load(open(os.path.join(sys.argv[1], "remeasured.json")))
+assert list(kept) == [want["sha"]], list(kept)
+row = next(r for r in csv.DictReader(open(os.path.join(sys.argv[1], "all-runs.csv"))) if r["spec_sha256"] == want["sha"])
+for col, key in (("bare_substrate_fraction", "bare"), ("layer_height.mean_over_nominal", "t"),
+                 ("packing_fraction.mean", "phi"), ("packing_fraction.std", "phi_std")):
+    assert abs(float(row[col]) - want[key]) < 1e-9, (col, row[col], want[key])
+print(f"report: a run read at other resolutions re-measured from its kept particles: t/t0 {row['layer_height.mean_over_nominal']} against {want['t']}")
 PY
 # ... and once kept, the report needs no runner for it.
 /usr/bin/python3 "$root/studies/meier2019/report.py" --results "$tmp/old" --figures "$tmp/figures-old" \
   --base "$root/tests/server/tiny.json" --deep-bed "$root/tests/studies/tiny-deep-bed.json" --recoat "$tmp/no-runner" \
   > "$tmp/report-old2.log" 2>&1 || { cat "$tmp/report-old2.log"; exit 1; }
-if grep -q "without a bare substrate fraction" "$tmp/report-old2.log"; then cat "$tmp/report-old2.log"; exit 1; fi
+if grep -q "not re-measured" "$tmp/report-old2.log"; then cat "$tmp/report-old2.log"; exit 1; fi
 cp "$tmp/results/reference.csv" "$tmp/first.csv"
 rm -rf "$tmp/data1"  # a new machine: the server knows no job
 "${study[@]}" --data "$tmp/data2" > "$tmp/second.log" 2>&1 || { cat "$tmp/second.log"; exit 1; }

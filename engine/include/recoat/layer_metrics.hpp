@@ -27,10 +27,11 @@ struct LayerMetricsOptions {
   // on the smallest (10 um) sphere is within 0.2 um of its top.
   double ray_spacing = 2.5e-6;
   // z_int is the highest ray in each cell of this size (Delta_SR,int). The paper gives no value;
-  // 12.5 um is calibrated on paper-scale runs against its statements for gamma = 0 and 4 gamma_0
-  // (studies/meier2019/README.md: t/t0 0.91, std z_int 0.21 d_max,0, <Phi_t> 0.58 at gamma = 0,
-  // the paper's ~0.90, ~0.20 and almost 0.60); 50 um reads t/t0 0.98 and std z_int 0.12 there.
-  double profile_cell = 12.5e-6;
+  // 20 um is calibrated on the study's paper-scale runs at the defaults against its statements
+  // for gamma = 0 and 4 gamma_0 (studies/meier2019/calibration.md: t/t0 0.93, std z_int 0.21
+  // d_max,0, <Phi_t> 0.56 at gamma = 0, the paper's ~0.90, ~0.20 and almost 0.60; t/t0 0.70 and
+  // std z_int 0.75 at 4 gamma_0, the paper's ~0.70 and above 0.6).
+  double profile_cell = 20e-6;
   double bin_size = 100e-6;          // Delta_PF [m]
   double sublayer_thickness = 50e-6; // d_max,0 [m]: sub-layers [0, d], [d, 2d], ...
   double empty_bin_threshold = 0.01; // a bin with Phi_t below this is a blank spot
@@ -64,6 +65,9 @@ struct LayerMetrics {
   // 1 - pi / (2 sqrt 3) = 9 %. The paper's "blank spots", at the ray spacing's resolution.
   double bare_substrate_fraction = 0;
   std::size_t particles_in_window = 0; // centres inside the window and below the floor + 2 t0
+  // The resolutions these were measured at (Delta_SR, Delta_SR,int, Delta_PF [m]): the numbers
+  // above depend on them, so a result says which it is.
+  double ray_spacing = 0, profile_cell = 0, bin_size = 0;
 };
 
 // Whether `length` holds a whole number of cells of size `cell` (to 1e-6 of a cell): the window

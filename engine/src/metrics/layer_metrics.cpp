@@ -130,6 +130,9 @@ LayerMetrics measure_layer(const std::vector<Vec3>& centres, const std::vector<d
   out.layer_height = out.surface_profile.mean();
   out.layer_height_std = out.surface_profile.stddev();
   out.nominal_thickness = o.nominal_thickness;
+  out.ray_spacing = o.ray_spacing;
+  out.profile_cell = o.profile_cell;
+  out.bin_size = o.bin_size;
 
   // Packing fraction per bin column over [floor, floor + t] and [floor, floor + t0].
   const double t = out.layer_height, t0 = o.nominal_thickness, bin = lx / bx, bin_y = ly / by;
