@@ -32,6 +32,7 @@ import csv
 import gzip
 import math
 import datetime
+import functools
 import json
 import os
 import shutil
@@ -61,9 +62,14 @@ LAYER_KEYS = ("packing_fraction", "packing_fraction_nominal", "layer_height", "s
               "bare_substrate_fraction", "resolution")
 
 
+@functools.lru_cache(maxsize=1)
+def metrics_defaults():
+    return json.load(open(SCHEMA))["properties"]["metrics"]["properties"]
+
+
 def wanted_resolution(spec):
     """The resolutions a run's layer is read at: its spec's metrics fields, else today's defaults."""
-    defaults = json.load(open(SCHEMA))["properties"]["metrics"]["properties"]
+    defaults = metrics_defaults()
     given = spec.get("metrics", {}) or {}
     return {k: given.get(k, defaults[k]["default"]) for k in RESOLUTION}
 
