@@ -177,12 +177,16 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
 
 # What can change a default goes first, since a new default re-runs the rest. The rolling law and
 # the blade did on 2026-12-22, so the study re-runs: the half-width reference (the suspects'
-# baseline, 6 of its runs copied from rolling-spring-blade-thin), the last suspects for the thin 4 gamma_0 layer (dose,
-# settle criterion), Tier 1, Tier 2; then the evidence runs still missing from before the change.
-RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference", "settle-speed-4g0",
-             "layer-thickness", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0", "blade-speed-10x",
+# baseline, 6 of its runs copied from rolling-spring-blade-thin), the dose, Tier 1, Tier 2; then
+# the evidence runs still missing from before the change. The settle criterion went behind Tier 2
+# on 2026-12-25: one seed at one gamma can name a free parameter but not change a default
+# (README, "What the dose and settle runs can change"), and Tier 2 is what the paper's
+# statements wait for. Within Tier 2 the shorter sweeps go first (blade-speed-10x before the
+# 28,000-particle layer-thickness-4dmax), so that fewer runs are cut off at a session's end.
+RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference",
+             "layer-thickness", "blade-speed-10x", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
-             "substrate-g0", "substrate-0.25g0", "substrate-0", "bulk-packing",
+             "substrate-g0", "substrate-0.25g0", "substrate-0", "bulk-packing", "settle-speed-4g0",
              "reservoir-depth", "rolling-spring-blade-thin", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
              "rolling-viscous", "rolling-spring", "sleep-on", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
              "blade-thin-seeds", "rolling-spring-seeds"]
