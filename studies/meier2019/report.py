@@ -43,7 +43,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from calibrate_profile import analyze  # noqa: E402  (re-measures a kept run with `recoat analyze`)
-from study import ARCHIVED, DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from study import ARCHIVED, DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SEEDS_OF, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 from run_local import get_path as get  # noqa: E402  (one reader of a dotted spec path; on the path once study is imported)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
@@ -187,9 +187,11 @@ class Stat:
 
 
 def pick(runs, sweep, gamma=None, **fields):
+    """The runs of a sweep (with those of the sweeps that add seeds to it, study.SEEDS_OF) at gamma and fields."""
+    sweeps = (sweep,) + SEEDS_OF.get(sweep, ())
     out = []
     for r in runs:
-        if r["sweep"] != sweep or (gamma is not None and abs(r["gamma"] - gamma) > 1e-9):
+        if r["sweep"] not in sweeps or (gamma is not None and abs(r["gamma"] - gamma) > 1e-9):
             continue
         if all(abs(get(r["spec"], k.replace("__", "."), float("nan")) - v) <= 1e-12 * max(1.0, abs(v)) for k, v in fields.items()):
             out.append(r)

@@ -74,6 +74,13 @@ SWEEPS = [
      [("contact.surface_energy", gammas(GAMMAS))]),
     ("blade-speed-10x", 2, {"blade.speed": 0.1}, [("contact.surface_energy", gammas(GAMMAS)), ("contact.friction", "0.4,0.8")]),
     ("blade-no-adhesion", 2, {"blade.surface_energy": 0.0}, [("contact.surface_energy", gammas(GAMMAS))]),
+    # Seeds 2 and 3 where one seed says least: at 4 gamma_0 a tenth of the substrate shows or more,
+    # and Tier 1's seeds spread 8-40 times more there than at gamma 0 (README, "Tier 1 at 4 gamma_0").
+    # report.py pools them with their sweep's seed 1 (SEEDS_OF).
+    ("blade-speed-10x-4g0-seeds", 2, {"blade.speed": 0.1, "contact.surface_energy": 4 * GAMMA0},
+     [("contact.friction", "0.4,0.8"), ("powder.seed", "2,3")]),
+    ("blade-no-adhesion-4g0-seeds", 2, {"blade.surface_energy": 0.0, "contact.surface_energy": 4 * GAMMA0},
+     [("powder.seed", "2,3")]),
 ] + [
     # gamma_B = 0; gamma_W in {gamma/2, gamma/4, 0} x mu_W in {mu, 2 mu}, per gamma (gamma_W follows it).
     (f"substrate-{label}", 2, {"blade.surface_energy": 0.0, "contact.surface_energy": g},
@@ -183,10 +190,13 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
 # (README, "What the dose and settle runs can change"), and Tier 2 is what the paper's
 # statements wait for. Within Tier 2 the shorter sweeps go first (blade-speed-10x before the
 # 28,000-particle layer-thickness-4dmax), so that fewer runs are cut off at a session's end.
+# The sweeps whose runs count as more seeds of another sweep's (the key's) in every table and figure.
+SEEDS_OF = {"blade-speed-10x": ("blade-speed-10x-4g0-seeds",), "blade-no-adhesion": ("blade-no-adhesion-4g0-seeds",)}
+
 RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference",
-             "layer-thickness", "blade-speed-10x", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0",
+             "layer-thickness", "blade-speed-10x", "blade-speed-10x-4g0-seeds", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
-             "substrate-g0", "substrate-0.25g0", "substrate-0", "bulk-packing", "settle-speed-4g0",
+             "substrate-g0", "substrate-0.25g0", "substrate-0", "blade-no-adhesion-4g0-seeds", "bulk-packing", "settle-speed-4g0",
              "reservoir-depth", "rolling-spring-blade-thin", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
              "rolling-viscous", "rolling-spring", "sleep-on", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
              "blade-thin-seeds", "rolling-spring-seeds"]
