@@ -762,6 +762,70 @@ def along_x(runs, outdir, plt):
     return made
 
 
+def gamma_label(g):
+    return "gamma 0" if g == 0 else f"{g:g} gamma_0"
+
+
+def top_views(runs, outdir, plt, name, lines, gammas=(0.0, 4.0), seed=1):
+    """The layer seen from above, one row per line of a figure and one column per gamma, on one
+    seed: each kept particle over the bed as a disc coloured by its height above the substrate,
+    so the eye sees what a bare fraction or a thin mean height is made of (patches or a sparse
+    single layer)."""
+    cells = []
+    for label, sweep, fields in lines:
+        row = []
+        for g in gammas:
+            found = [r for r in pick(runs, sweep, g, **fields) if r["seed"] == seed
+                     and os.path.exists(os.path.join(r["folder"], "particles.csv.gz"))]
+            row.append(found[0] if found else None)
+        cells.append((label, row))
+    if not any(r for _, row in cells for r in row):
+        return []
+    fig, axes = plt.subplots(len(cells), len(gammas), figsize=(7.5 * len(gammas), 1.25 * len(cells) + 0.7), squeeze=False)
+    shown = None
+    for (label, row), ax_row in zip(cells, axes):
+        for run, g, ax in zip(row, gammas, ax_row):
+            ax.set_aspect("equal")
+            if run is None:
+                ax.set_title(f"{label}, {gamma_label(g)}: not run yet", fontsize=8)
+                ax.set_axis_off()
+                continue
+            length = get(run["spec"], "bed.length", 5e-3)
+            width = get(run["spec"], "bed.width", 1e-3)
+            points = []
+            with gzip.open(os.path.join(run["folder"], "particles.csv.gz"), "rt") as f:
+                next(f)
+                for line in f:
+                    _, x, y, z, r = (float(v) for v in line.split(","))
+                    if 0 <= x <= length:
+                        points.append((z, x, y, r))
+            points.sort()  # the highest drawn last, on top
+            # Discs at their true size (units "xy": widths in the axes' data units, mm).
+            from matplotlib.collections import EllipseCollection
+            d = [2e3 * p[3] for p in points]
+            shown = EllipseCollection(d, d, [0.0] * len(d), units="xy", offsets=[(p[1] * 1e3, p[2] * 1e3) for p in points],
+                                      offset_transform=ax.transData, cmap="viridis", linewidths=0)
+            shown.set_array([(p[0] + run["t0"]) * 1e6 for p in points])
+            shown.set_clim(0, 1.6 * run["t0"] * 1e6)
+            ax.add_collection(shown)
+            ax.set_xlim(0, length * 1e3)
+            ax.set_ylim(0, width * 1e3)
+            ax.set_title(f"{label}, {gamma_label(g)}, seed {seed}: t/t0 {run['t_over_t0']:.2f}, "
+                         f"<Phi_t> {run['phi']:.2f}, bare {run['bare']:.0%}", fontsize=8)
+            ax.tick_params(labelsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("x along the bed [mm] (the blade moves to +x; window 1-4 mm)", fontsize=8)
+    fig.tight_layout(rect=(0, 0, 0.93, 0.94))
+    if shown is not None:
+        bar = fig.colorbar(shown, ax=list(axes.flat), fraction=0.02, pad=0.01)
+        bar.set_label("height above the substrate [um]", fontsize=8)
+    fig.suptitle(f"The layer from above: {name}", fontsize=10)
+    path = os.path.join(outdir, f"top-{name}.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return [path]
+
+
 def width_check(runs):
     """Does half the width move the reference? Per gamma and metric: both widths' mean +- seed std,
     the difference and its size in units of the seed std of both widths pooled."""
@@ -952,6 +1016,10 @@ def figures(runs, outdir):
     # The powder left along the bed (x), per run group: is the layer uniform from the blade's start to
     # the bed's end, or does it thin where the reservoir runs dry? (reference against reservoir-depth)
     made += along_x(runs, outdir, plt)
+    # The blade-speed figure's lines from above: at 10 V0 the 4 gamma_0 layer is carried off in patches.
+    made += top_views(runs, outdir, plt, "blade-speed", [("V0 (reference, half width)", "reference-half-width", {}),
+                                                         ("10 V0", "blade-speed-10x", {"contact__friction": 0.4}),
+                                                         ("10 V0, 2 mu", "blade-speed-10x", {"contact__friction": 0.8})])
     made += alternative_metrics(runs, outdir, plt)
     made += continuity(runs, outdir, plt)
     # The bulk packing of a deep settled bed (and the paper scene's reservoir) against the paper's two values.
