@@ -43,7 +43,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from calibrate_profile import analyze  # noqa: E402  (re-measures a kept run with `recoat analyze`)
-from study import ARCHIVED, DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SEEDS_OF, SWEEPS, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
+from study import ARCHIVED, DEEP_BED, GAMMA0, HALF_WIDTH, NO_ROLLING, REFERENCE, SEEDS_OF, SWEEPS, YARDSTICK, current_runs, flatten, saved_runs  # noqa: E402  (one list of sweeps, one reader of the runs)
 from run_local import get_path as get  # noqa: E402  (one reader of a dotted spec path; on the path once study is imported)
 
 D_MAX0 = 50e-6  # [m] the unit of the paper's z_int statements (t0 = 3 d_max,0 = 150 um)
@@ -478,7 +478,8 @@ def sensitivity(runs):
             varied = ", ".join(f"{f} = {get(r['spec'], f)}" for f, _ in vary if f != "contact.surface_energy")
             cells = []
             for key, fmt in (("phi", "{:.3f}"), ("t_over_t0", "{:.3f}"), ("z_std", "{:.3f}"), ("phi_std", "{:.4f}")):
-                ref = stat(pick(runs, reference_for(r), r["gamma"]), key)
+                yard, fields = YARDSTICK.get(sweep, (reference_for(r), {}))
+                ref = stat(pick(runs, yard, r["gamma"], **fields), key)
                 shift = (r[key] - ref.mean) / ref.sd if ref.n > 1 and ref.sd > 0 else float("nan")
                 cells.append(fmt.format(r[key]) + (f" ({shift:+.1f} sd)" if shift == shift else ""))
             rows.append((sweep, f"{r['gamma']:g}", varied, *cells))
@@ -1093,7 +1094,8 @@ def main():
                 f"cell ({cell * 1e6:g} um) on all of these but std Phi_t at gamma 0 (calibrate_profile.py, calibration.md), the rolling law and the blade's\n"
                 "thickness on all eight (results/rolling.md).\n")
     with open(os.path.join(a.results, "sensitivity.md"), "w") as f:
-        f.write("Each run against the reference sweep at its gamma and bed width (shift in units of that reference's seed std).\n\n"
+        f.write("Each run against the reference sweep at its gamma and bed width (shift in units of that reference's seed std); "
+                "`blade-speed-10x-4g0-why` against `blade-speed-10x` (mu 0.4, its seeds; study.YARDSTICK).\n\n"
                 "| sweep | gamma / gamma_0 | varied | <Phi_t> | t / t0 | std z_int / d_max,0 | std Phi_t |\n"
                 "|---|---|---|---|---|---|---|\n")
         for row in sensitivity(runs):

@@ -128,6 +128,11 @@ SWEEPS = [
     ("reference-none", 3, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("reference-half-width-none", 3, {}, [("contact.surface_energy", gammas(GAMMAS)), ("powder.seed", "1,2,3")]),
     ("settle-speed-4g0", 3, {"contact.surface_energy": 4 * GAMMA0}, [("process.settle_speed", "0.001,0.0005")]),
+    # Why 10 V0 carries the 4 gamma_0 layer off in patches at today's defaults (t/t0 0.31 and 0.27 on
+    # seeds 1-2) where the former ones kept 0.50: the two changes between them taken apart, the
+    # rolling law and the blade's thickness (spring + 50 um is blade-speed-10x's own seed 1, copied).
+    ("blade-speed-10x-4g0-why", 3, {"blade.speed": 0.1, "contact.surface_energy": 4 * GAMMA0, "contact.friction": 0.4},
+     [("contact.rolling.law", "none,spring"), ("blade.thickness", "5e-05,0.0002")]),
     # The dose, the last suspect for the thin 4 gamma_0 layer: the paper gives only "a defined amount";
     # ours is 1.5 layer volumes. 2.5 takes a deeper reservoir to hold it (63,000 at full width).
     ("dose-2.5-layers", 3, {"process.dose_layers": 2.5, "powder.particles": 63000},
@@ -180,7 +185,7 @@ ARCHIVED = {"reference-21000", "reference-none", "reference-half-width-none",
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
     "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
     "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
-    "reference-half-width-none"}
+    "reference-half-width-none", "blade-speed-10x-4g0-why"}
 
 # What can change a default goes first, since a new default re-runs the rest. The rolling law and
 # the blade did on 2026-12-22, so the study re-runs: the half-width reference (the suspects'
@@ -192,11 +197,15 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
 # 28,000-particle layer-thickness-4dmax), so that fewer runs are cut off at a session's end.
 # The sweeps whose runs count as more seeds of another sweep's (the key's) in every table and figure.
 SEEDS_OF = {"blade-speed-10x": ("blade-speed-10x-4g0-seeds",), "blade-no-adhesion": ("blade-no-adhesion-4g0-seeds",)}
+# The tier-3 sweeps measured against another sweep than the reference (report.py, sensitivity.md):
+# (sweep, the fields its runs must match).
+YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction": 0.4})}
 
 RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference",
              "layer-thickness", "blade-speed-10x", "blade-speed-10x-4g0-seeds", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
-             "substrate-g0", "substrate-0.25g0", "substrate-0", "blade-no-adhesion-4g0-seeds", "bulk-packing", "settle-speed-4g0",
+             "substrate-g0", "substrate-0.25g0", "substrate-0", "blade-no-adhesion-4g0-seeds", "bulk-packing",
+             "blade-speed-10x-4g0-why", "settle-speed-4g0",
              "reservoir-depth", "rolling-spring-blade-thin", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
              "rolling-viscous", "rolling-spring", "sleep-on", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
              "blade-thin-seeds", "rolling-spring-seeds"]
