@@ -716,6 +716,15 @@ PAPER_ENDS = {"phi": [(0, 0.60, "*"), (3, 0.40, "v")], "phi_std": [(0, 0.025, "*
               "z": [(0, 0.9 * 3, "*"), (3, 0.7 * 3, "*")], "z_std": [(0, 0.20, "*"), (3, 0.60, "^")]}
 
 
+def kept_particles(run):
+    """A run's final particles (study.py keeps them as particles.csv.gz: id,x,y,z,r), as (x, y, z, r)."""
+    with gzip.open(os.path.join(run["folder"], "particles.csv.gz"), "rt") as f:
+        next(f)
+        for line in f:
+            _, x, y, z, r = (float(v) for v in line.split(","))
+            yield x, y, z, r
+
+
 def layer_along_x(run, strip=0.25e-3):
     """The powder the blade left in each strip along x of the bed: particle volume per unit area
     (each sphere counted whole in the strip of its centre) over t0; x from the bed's start."""
@@ -723,15 +732,10 @@ def layer_along_x(run, strip=0.25e-3):
     width = get(run["spec"], "bed.width", 1e-3)
     n = int(round(length / strip))
     volume = [0.0] * n
-    path = os.path.join(run["folder"], "particles.csv.gz")
-    with gzip.open(path, "rt") as f:
-        next(f)
-        for line in f:
-            v = line.split(",")
-            x, r = v[1], v[4]
-            i = int(float(x) // strip)
-            if 0 <= i < n:
-                volume[i] += 4.0 / 3.0 * math.pi * float(r) ** 3
+    for x, _, _, r in kept_particles(run):
+        i = int(x // strip)
+        if 0 <= i < n:
+            volume[i] += 4.0 / 3.0 * math.pi * r ** 3
     return [(i + 0.5) * strip for i in range(n)], [v / (strip * width * run["t0"]) for v in volume]
 
 
@@ -772,6 +776,7 @@ def top_views(runs, outdir, plt, name, lines, gammas=(0.0, 4.0), seed=1):
     seed: each kept particle over the bed as a disc coloured by its height above the substrate,
     so the eye sees what a bare fraction or a thin mean height is made of (patches or a sparse
     single layer)."""
+    from matplotlib.collections import EllipseCollection
     cells = []
     for label, sweep, fields in lines:
         row = []
@@ -793,16 +798,8 @@ def top_views(runs, outdir, plt, name, lines, gammas=(0.0, 4.0), seed=1):
                 continue
             length = get(run["spec"], "bed.length", 5e-3)
             width = get(run["spec"], "bed.width", 1e-3)
-            points = []
-            with gzip.open(os.path.join(run["folder"], "particles.csv.gz"), "rt") as f:
-                next(f)
-                for line in f:
-                    _, x, y, z, r = (float(v) for v in line.split(","))
-                    if 0 <= x <= length:
-                        points.append((z, x, y, r))
-            points.sort()  # the highest drawn last, on top
+            points = sorted((z, x, y, r) for x, y, z, r in kept_particles(run) if 0 <= x <= length)  # highest on top
             # Discs at their true size (units "xy": widths in the axes' data units, mm).
-            from matplotlib.collections import EllipseCollection
             d = [2e3 * p[3] for p in points]
             shown = EllipseCollection(d, d, [0.0] * len(d), units="xy", offsets=[(p[1] * 1e3, p[2] * 1e3) for p in points],
                                       offset_transform=ax.transData, cmap="viridis", linewidths=0)
@@ -1093,9 +1090,12 @@ def main():
         f.write("\n[c]: a statement the defaults are chosen on, so not an independent test of the model: the surface-profile\n"
                 f"cell ({cell * 1e6:g} um) on all of these but std Phi_t at gamma 0 (calibrate_profile.py, calibration.md), the rolling law and the blade's\n"
                 "thickness on all eight (results/rolling.md).\n")
+    def matching(fields):  # pick()'s keyword fields as spec paths
+        return ", ".join(f"{k.replace('__', '.')} = {v:g}" for k, v in fields.items())
+
     with open(os.path.join(a.results, "sensitivity.md"), "w") as f:
         f.write("Each run against the reference sweep at its gamma and bed width (shift in units of that reference's seed std); "
-                "`blade-speed-10x-4g0-why` against `blade-speed-10x` (mu 0.4, its seeds; study.YARDSTICK).\n\n"
+                + "".join(f"`{k}` against `{sweep}` ({matching(fields)}, its seeds; study.YARDSTICK). " for k, (sweep, fields) in YARDSTICK.items()) + "\n\n"
                 "| sweep | gamma / gamma_0 | varied | <Phi_t> | t / t0 | std z_int / d_max,0 | std Phi_t |\n"
                 "|---|---|---|---|---|---|---|\n")
         for row in sensitivity(runs):

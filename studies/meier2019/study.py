@@ -187,6 +187,12 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
     "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
     "reference-half-width-none", "blade-speed-10x-4g0-why"}
 
+# The sweeps whose runs count as more seeds of another sweep's (the key's) in every table and figure.
+SEEDS_OF = {"blade-speed-10x": ("blade-speed-10x-4g0-seeds",), "blade-no-adhesion": ("blade-no-adhesion-4g0-seeds",)}
+# The tier-3 sweeps measured against another sweep than the reference (report.py, sensitivity.md):
+# (sweep, the fields its runs must match).
+YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction": 0.4})}
+
 # What can change a default goes first, since a new default re-runs the rest. The rolling law and
 # the blade did on 2026-12-22, so the study re-runs: the half-width reference (the suspects'
 # baseline, 6 of its runs copied from rolling-spring-blade-thin), the dose, Tier 1, Tier 2; then
@@ -195,12 +201,6 @@ AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bul
 # (README, "What the dose and settle runs can change"), and Tier 2 is what the paper's
 # statements wait for. Within Tier 2 the shorter sweeps go first (blade-speed-10x before the
 # 28,000-particle layer-thickness-4dmax), so that fewer runs are cut off at a session's end.
-# The sweeps whose runs count as more seeds of another sweep's (the key's) in every table and figure.
-SEEDS_OF = {"blade-speed-10x": ("blade-speed-10x-4g0-seeds",), "blade-no-adhesion": ("blade-no-adhesion-4g0-seeds",)}
-# The tier-3 sweeps measured against another sweep than the reference (report.py, sensitivity.md):
-# (sweep, the fields its runs must match).
-YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction": 0.4})}
-
 RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference",
              "layer-thickness", "blade-speed-10x", "blade-speed-10x-4g0-seeds", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
