@@ -161,7 +161,7 @@ SWEEPS = [
 RESERVOIR_PARTICLES = 42000
 # Sleeping stays off, as the study began (the recoating default since 2026-12-21 is on): its runs
 # stay comparable with each other and with the runs kept from before. `sleep-on` measures what
-# the default's sleeping changes (results/sleep.md: no bias beyond 0.82 of the seed spread).
+# the default's sleeping changes (results/sleep.md: no bias beyond 0.79 of the seed spread at the 20 um cell).
 # The rolling law and the blade's thickness are the defaults' since 2026-12-22 (spring, mu_R = 0.1,
 # and 50 um: report.py, rolling_choice), named here so that a spec says what it ran with whatever
 # the defaults of the day.
