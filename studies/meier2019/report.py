@@ -888,7 +888,7 @@ def alternative_metrics(runs, outdir, plt):
                  ("t0 = 4 d_max,0", lambda g: stat(t4(g), "z"))]
     if not any(f(g).n for _, f in series_a[:5] + series_b for g in xs):
         return []
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
     for ax, series in zip(axes, (series_a, series_b)):
         for label, f in series:
             errorbars(ax, [(i, f(g)) for i, g in enumerate(xs)], label)
@@ -901,7 +901,8 @@ def alternative_metrics(runs, outdir, plt):
     axes[0].set_title("(a) t0 = 4 d_max,0: packing by volume", fontsize=9)
     axes[1].set_ylabel("<z_int> / d_max,0")
     axes[1].set_title("(b) mean surface height per nominal thickness", fontsize=9)
-    axes[0].legend(fontsize=7)
+    # Below the axes: the seven series fill the panel at every height.
+    axes[0].legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3)
     # Room above the t0 = 4 d_max,0 line, so that the legend does not hide the paper's 4 gamma_0 point.
     axes[1].set_ylim(0, 5.2)
     axes[1].legend(fontsize=7, loc="upper right", ncol=2)
