@@ -201,11 +201,14 @@ YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction"
 # (README, "What the dose and settle runs can change"), and Tier 2 is what the paper's
 # statements wait for. Within Tier 2 the shorter sweeps go first (blade-speed-10x before the
 # 28,000-particle layer-thickness-4dmax), so that fewer runs are cut off at a session's end.
+# blade-speed-10x-4g0-why went ahead of the rest of Tier 2 on 2026-12-25: three runs at 10 V0
+# (about half an hour of one worker) that test the guess for the largest Tier 2 miss.
 RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference",
-             "layer-thickness", "blade-speed-10x", "blade-speed-10x-4g0-seeds", "layer-thickness-4dmax", "blade-no-adhesion", "substrate-4g0",
+             "layer-thickness", "blade-speed-10x", "blade-speed-10x-4g0-seeds", "layer-thickness-4dmax",
+             "blade-speed-10x-4g0-why", "blade-no-adhesion", "substrate-4g0",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "blade-no-adhesion-4g0-seeds", "bulk-packing",
-             "blade-speed-10x-4g0-why", "settle-speed-4g0",
+             "settle-speed-4g0",
              "reservoir-depth", "rolling-spring-blade-thin", "rolling-viscous-seeds", "rolling-viscous-blade-thin",
              "rolling-viscous", "rolling-spring", "sleep-on", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
              "blade-thin-seeds", "rolling-spring-seeds"]
