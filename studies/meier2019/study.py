@@ -133,6 +133,13 @@ SWEEPS = [
     # rolling law and the blade's thickness (spring + 50 um is blade-speed-10x's own seed 1, copied).
     ("blade-speed-10x-4g0-why", 3, {"blade.speed": 0.1, "contact.surface_energy": 4 * GAMMA0, "contact.friction": 0.4},
      [("contact.rolling.law", "none,spring"), ("blade.thickness", "5e-05,0.0002")]),
+    # Why halving the substrate's adhesion leaves no layer at 4 gamma_0 at today's defaults (t/t0 0.040,
+    # 95 % bare) where the former ones kept 0.718: gamma_W = gamma/2, mu_W = mu without rolling
+    # resistance. The blade is today's 50 um (at 10 V0 its thickness moved nothing, and with
+    # gamma_B = 0 it holds no particle), so the rolling law is the one change taken back.
+    ("substrate-4g0-why", 3, {"blade.surface_energy": 0.0, "contact.surface_energy": 4 * GAMMA0,
+                              "substrate.surface_energy": 2 * GAMMA0, "substrate.friction": 0.4},
+     [("contact.rolling.law", "none")]),
     # The dose, the last suspect for the thin 4 gamma_0 layer: the paper gives only "a defined amount";
     # ours is 1.5 layer volumes. 2.5 takes a deeper reservoir to hold it (63,000 at full width).
     ("dose-2.5-layers", 3, {"process.dose_layers": 2.5, "powder.particles": 63000},
@@ -185,13 +192,14 @@ ARCHIVED = {"reference-21000", "reference-none", "reference-half-width-none",
 AT_HALF_WIDTH = {name for name, tier, *_ in SWEEPS if tier == 2 and name != "bulk-packing"} | {
     "rolling-viscous", "rolling-spring", "rolling-viscous-seeds", "rolling-viscous-blade-thin", "blade-thin-seeds",
     "rolling-spring-seeds", "rolling-spring-blade-thin", "dose-2.5-layers", "blade-thin", "blade-thin-4g0", "blade-thin-no-adhesion-4g0",
-    "reference-half-width-none", "blade-speed-10x-4g0-why"}
+    "reference-half-width-none", "blade-speed-10x-4g0-why", "substrate-4g0-why"}
 
 # The sweeps whose runs count as more seeds of another sweep's (the key's) in every table and figure.
 SEEDS_OF = {"blade-speed-10x": ("blade-speed-10x-4g0-seeds",), "blade-no-adhesion": ("blade-no-adhesion-4g0-seeds",)}
 # The tier-3 sweeps measured against another sweep than the reference (report.py, sensitivity.md):
 # (sweep, the fields its runs must match).
-YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction": 0.4})}
+YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction": 0.4}),
+             "substrate-4g0-why": ("substrate-4g0", {"substrate__surface_energy": 2 * GAMMA0, "substrate__friction": 0.4})}
 
 # What can change a default goes first, since a new default re-runs the rest. The rolling law and
 # the blade did on 2026-12-22, so the study re-runs: the half-width reference (the suspects'
@@ -203,9 +211,11 @@ YARDSTICK = {"blade-speed-10x-4g0-why": ("blade-speed-10x", {"contact__friction"
 # 28,000-particle layer-thickness-4dmax), so that fewer runs are cut off at a session's end.
 # blade-speed-10x-4g0-why went ahead of the rest of Tier 2 on 2026-12-25: three runs at 10 V0
 # (about half an hour of one worker) that test the guess for the largest Tier 2 miss.
+# substrate-4g0-why goes right behind substrate-4g0 for the same reason (one run, about 50 min of
+# one worker): it tests the guess for the two gamma_W = gamma/2 misses.
 RUN_FIRST = ["reference-half-width", "dose-2.5-layers", "reference",
              "layer-thickness", "blade-speed-10x", "blade-speed-10x-4g0-seeds", "layer-thickness-4dmax",
-             "blade-speed-10x-4g0-why", "blade-no-adhesion", "substrate-4g0",
+             "blade-speed-10x-4g0-why", "blade-no-adhesion", "substrate-4g0", "substrate-4g0-why",
              "friction-1.5x", "restitution-1.5x", "stiffness-4x", "stiffness-4x-4g0",
              "substrate-g0", "substrate-0.25g0", "substrate-0", "blade-no-adhesion-4g0-seeds", "bulk-packing",
              "settle-speed-4g0",
