@@ -1019,6 +1019,16 @@ def figures(runs, outdir):
     made += top_views(runs, outdir, plt, "blade-speed", [("V0 (reference, half width)", "reference-half-width", {}),
                                                          ("10 V0", "blade-speed-10x", {"contact__friction": 0.4}),
                                                          ("10 V0, 2 mu", "blade-speed-10x", {"contact__friction": 0.8})])
+    # The substrate figure at 4 gamma_0 from above: below gamma_W = gamma the layer goes, and comes
+    # back at gamma/2 without rolling resistance (substrate-4g0-why).
+    g2, g4 = 2 * GAMMA0, GAMMA0
+    made += top_views(runs, outdir, plt, "substrate", [
+        ("gamma_W = gamma (blade-no-adhesion)", "blade-no-adhesion", {}),
+        ("gamma_W = gamma/2", "substrate-4g0", {"substrate__surface_energy": g2, "substrate__friction": 0.4}),
+        ("gamma_W = gamma/2, 2 mu", "substrate-4g0", {"substrate__surface_energy": g2, "substrate__friction": 0.8}),
+        ("gamma_W = gamma/4", "substrate-4g0", {"substrate__surface_energy": g4, "substrate__friction": 0.4}),
+        ("gamma_W = 0", "substrate-4g0", {"substrate__surface_energy": 0.0, "substrate__friction": 0.4}),
+        ("gamma_W = gamma/2, no rolling resistance", "substrate-4g0-why", {})], gammas=(4.0,))
     made += alternative_metrics(runs, outdir, plt)
     made += continuity(runs, outdir, plt)
     # The bulk packing of a deep settled bed (and the paper scene's reservoir) against the paper's two values.
