@@ -1021,12 +1021,12 @@ def figures(runs, outdir):
                                                          ("10 V0, 2 mu", "blade-speed-10x", {"contact__friction": 0.8})])
     # The substrate figure at 4 gamma_0 from above: below gamma_W = gamma the layer goes, and comes
     # back at gamma/2 without rolling resistance (substrate-4g0-why).
-    g2, g4 = 2 * GAMMA0, GAMMA0
+    half, quarter = 2 * GAMMA0, GAMMA0  # gamma_W at 4 gamma_0
     made += top_views(runs, outdir, plt, "substrate", [
         ("gamma_W = gamma (blade-no-adhesion)", "blade-no-adhesion", {}),
-        ("gamma_W = gamma/2", "substrate-4g0", {"substrate__surface_energy": g2, "substrate__friction": 0.4}),
-        ("gamma_W = gamma/2, 2 mu", "substrate-4g0", {"substrate__surface_energy": g2, "substrate__friction": 0.8}),
-        ("gamma_W = gamma/4", "substrate-4g0", {"substrate__surface_energy": g4, "substrate__friction": 0.4}),
+        ("gamma_W = gamma/2", "substrate-4g0", {"substrate__surface_energy": half, "substrate__friction": 0.4}),
+        ("gamma_W = gamma/2, 2 mu", "substrate-4g0", {"substrate__surface_energy": half, "substrate__friction": 0.8}),
+        ("gamma_W = gamma/4", "substrate-4g0", {"substrate__surface_energy": quarter, "substrate__friction": 0.4}),
         ("gamma_W = 0", "substrate-4g0", {"substrate__surface_energy": 0.0, "substrate__friction": 0.4}),
         ("gamma_W = gamma/2, no rolling resistance", "substrate-4g0-why", {})], gammas=(4.0,))
     made += alternative_metrics(runs, outdir, plt)
